@@ -76,3 +76,117 @@ def test_bad_members(items, w, err):
 def test_bad_wrenches(w):
     with pytest.raises((InputError, DimensionError)):
         gf.solve_many(_grasps(2, ("hard",), 1), w)
+
+
+def _problems(n, seed):
+    """Seeded ForceProblems: HF/SF, torque limits (one- and two-sided), f_min, weights, eta."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for t in range(n):
+        model = ("hard", "soft")[t % 2]
+        w = (1.0, 0.5, 2.0)[t % 3]
+        p = rt_problem(int(rng.integers(2, 7)), model, seed=seed + t, torsion_weight=w,
+                       torque_limits=t % 4 != 3)  # fmt: skip
+        out.append(p.with_options(friction_safety=1.3) if t % 5 == 0 else p)
+    return out
+
+
+def test_problems_with_torque_limits_in_the_compiled_batch():
+    items = _problems(24, seed=40)
+    items[3:3] = _grasps(6, ("hard", "soft"), 41)  # Grasps and ForceProblems mixed
+    gs = np.random.default_rng(2).normal(size=(len(items), 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
+    res = gf.solve_many(items, gs)
+    assert set(res.status) >= {"optimal", "infeasible"}
+    _agree(items, res, gs)
+    # the problems went through the compiled path, not the socp fallback one by one
+    assert res.fallback.sum() <= 2, res.fallback
+    sols = res.solutions()
+    assert all(s.problem is it for s, it in zip(sols, items) if isinstance(it, gf.ForceProblem))
+    assert [s.status for s in sols] == list(res.status)
+
+
+def test_zero_jacobian_column():
+    """A joint no contact loads: tau = 0 always, infeasible for every load when 0 is outside
+    its limits (as RealtimeSolver), ignored when 0 is inside."""
+    base = _grasps(1, ("hard",), 3)[0]
+    m = gf.ForceProblem(base).n_vars
+    J = np.zeros((m, 2))
+    J[:, 0] = np.random.default_rng(0).normal(size=m) * 0.05
+    items = [
+        gf.ForceProblem(base, jacobian=J, torque_lower=[-1, 0.1], torque_upper=[1, 1]),
+        gf.ForceProblem(base, jacobian=J, torque_lower=[-1, -1], torque_upper=[1, 1]),
+    ]
+    w = [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]
+    res = gf.solve_many(items, w)
+    assert list(res.status) == ["infeasible", gf.solve(items[1], w).status]
+    _agree(items, res, np.tile(w, (2, 1)))
+
+
+def test_rank_deficient_and_ill_conditioned_grasps():
+    """Two hard contacts (rank 5: loads outside range(G) are infeasible) and nearly coincident
+    contacts (cond(G) > 1e6) take the SVD; a batch of them agrees with socp."""
+    rng = np.random.default_rng(7)
+    items = []
+    for t in range(12):
+        d = rng.normal(size=3)
+        d /= np.linalg.norm(d)
+        two = [gf.Contact(0.03 * d, -d, mu=0.8), gf.Contact(-0.03 * d, d, mu=0.6)]
+        items.append(gf.Grasp(two))
+        e = 1e-7 * rng.normal(size=(3, 3))
+        near = [gf.Contact(0.03 * d + e[0], -d, mu=0.7), gf.Contact(-0.03 * d, d, mu=0.7),
+                gf.Contact(-0.03 * d + e[1], d + e[2], mu=0.7)]  # fmt: skip
+        items.append(gf.Grasp(near))
+    gs = rng.normal(size=(len(items), 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
+    for i in range(0, len(items), 4):  # in range(G) for the two-contact grasps
+        G = items[i].grasp_matrix()
+        gs[i] = G @ (np.linalg.pinv(G) @ gs[i])
+    assert min(np.linalg.cond(g.grasp_matrix()) for g in items[1::2]) > 1e6
+    res = gf.solve_many(items, gs)
+    assert "optimal" in set(res.status) and "infeasible" in set(res.status)
+    _agree(items, res, gs)
+
+
+def test_cholesky_qr_basis():
+    """E orthonormal, S Gs = E (so Gs x = -g <=> E x = -S g); refused when cond(Gs) > ~1e6."""
+    from graspforce.realtime.batch_setup import _cholqr2
+
+    rng = np.random.default_rng(3)
+    for cond in (1.0, 1e3, 1e5):
+        u = np.linalg.qr(rng.normal(size=(6, 6)))[0]
+        v = np.linalg.qr(rng.normal(size=(20, 6)))[0]
+        Gs = u @ np.diag(np.geomspace(1.0, 1.0 / cond, 6)) @ v.T
+        E, S, small = np.zeros((6, 20)), np.zeros((6, 6)), np.zeros(216)
+        assert _cholqr2(Gs, 20, E, S, small)
+        np.testing.assert_allclose(E @ E.T, np.eye(6), atol=1e-13)
+        np.testing.assert_allclose(S @ Gs, E, atol=1e-12 * cond)
+    Gs[5] = Gs[4] + 1e-8 * rng.normal(size=20)
+    assert not _cholqr2(Gs, 20, E, S, small)
+
+
+def test_every_kernel_section_is_filled():
+    from graspforce.realtime import kernel as K
+    from graspforce.realtime.batch_setup import FILLED
+
+    assert set(FILLED) == {s.name for s in K.CF}
+
+
+def test_batches_of_every_size_and_repeats():
+    """1 member, fewer members than a chunk, several chunks: the same answers each time."""
+    grasps = _grasps(150, ("hard", "soft"), 11)
+    gs = np.random.default_rng(4).normal(size=(150, 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
+    full = gf.solve_many(grasps, gs)
+    for k in (1, 7, 150):
+        res = gf.solve_many(grasps[:k], gs[:k])
+        assert list(res.status) == list(full.status[:k])
+        np.testing.assert_array_equal(res.objective, full.objective[:k])
+    _agree(grasps[:40], full, gs)
+
+
+def test_refused_problems():
+    g = _grasps(1, ("soft",), 5)[0]
+    with pytest.raises(InputError, match="max_normal"):
+        gf.solve_many([g, gf.ForceProblem(g, max_normal=5.0)], [0, 0, -1, 0, 0, 0])
+    with pytest.raises(InputError, match="torsion_weight"):
+        gf.solve_many([gf.ForceProblem(g, torsion_weight=0.0)], [0, 0, -1, 0, 0, 0])
+    with pytest.raises(InputError):
+        gf.solve_many([g], [0, 0, np.nan, 0, 0, 0])

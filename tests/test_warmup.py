@@ -27,3 +27,21 @@ def test_notice_once_when_slow_and_never_when_fast(monkeypatch):
 def test_warmup_command(capsys):
     assert main(["warmup"]) == 0
     assert "real-time kernel ready" in capsys.readouterr().out
+
+
+def test_warmup_compiles_the_batch_kernel_too():
+    """In a fresh process, warmup leaves both compiled entry points ready (solve_one for
+    RealtimeSolver, solve_chunk for gf.solve_many), loaded from numba's cache or compiled."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from graspforce.realtime.warmup import warmup; warmup()\n"
+        "from graspforce.realtime import batch_setup, kernel\n"
+        "print(len(kernel.solve_one.signatures), len(batch_setup.solve_chunk.signatures))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=os.environ, check=True
+    ).stdout.split()
+    assert out == ["1", "1"]

@@ -10,8 +10,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "warmup",
         help="compile the real-time kernel ahead of the first solve (once per install)",
         description="Compile graspforce's numba real-time kernel (or load it from numba's "
-        "on-disk cache) so that the first RealtimeSolver, gf.track or method='realtime' "
-        "solve does not stall. Exit 0 on success.",
+        "on-disk cache) so that the first RealtimeSolver, gf.track, gf.solve_many or "
+        "method='realtime' solve does not stall. Exit 0 on success.",
     )
 
 

@@ -14,9 +14,11 @@ failed, undecided) is solved again by ``socp`` (counted in ``fallback``).
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from itertools import pairwise
 
+import numba
 import numpy as np
 
 from ..checks import check_matrix, check_vector
@@ -25,7 +27,7 @@ from ..grasp import Grasp
 from ..problem import ForceProblem, Solution
 from . import kernel as K
 from .batch_pack import check_problem, pack
-from .batch_setup import solve_members
+from .batch_setup import solve_chunk
 from .notice import compile_notice
 from .solver import kernel_tolerances
 
@@ -35,6 +37,9 @@ __all__ = ["BatchResult", "solve_many"]
 _STATUS = np.array(["optimal", "infeasible", "infeasible", "", "", "", ""], dtype=object)
 _FINAL = (K.OPTIMAL, K.INFEASIBLE, K.OUTSIDE_RANGE)
 MAX_ITER = 60
+#: fewest members per chunk handed to a thread (smaller batches run in the calling thread)
+_MIN_CHUNK = 32
+_POOL: tuple[int, ThreadPoolExecutor] | None = None
 
 
 @dataclass
@@ -146,6 +151,32 @@ def solve_many(
     return BatchResult(status.astype(str), objective, forces, iterations, fallback, items, gs)
 
 
+def _run_chunks(n: int, args: tuple) -> None:
+    """solve_chunk over chunks of members, on numba.get_num_threads() threads.
+
+    solve_chunk releases the GIL, so a thread pool keeps every core busy; chunks of about
+    n / (8 threads) members are handed out as threads become free, which balances members
+    of different cost (and cores shared with other work) better than a static split.
+    """
+    workers = numba.get_num_threads()
+    if workers == 1 or n < 2 * _MIN_CHUNK:
+        solve_chunk(0, n, *args)
+        return
+    size = max(_MIN_CHUNK, -(-n // (8 * workers)))
+    starts = range(0, n, size)
+    pool = _pool(workers)
+    futures = [pool.submit(solve_chunk, lo, min(lo + size, n), *args) for lo in starts]
+    for f in futures:
+        f.result()
+
+
+def _pool(workers: int) -> ThreadPoolExecutor:
+    global _POOL
+    if _POOL is None or _POOL[0] != workers:
+        _POOL = (workers, ThreadPoolExecutor(workers, thread_name_prefix="graspforce-batch"))
+    return _POOL[1]
+
+
 def _fast_path(items, gs, max_iter, status, objective, iterations, forces) -> None:
     """The compiled set-up and solve of every member ("" status where the fast path failed)."""
     pk = pack(items)
@@ -154,11 +185,10 @@ def _fast_path(items, gs, max_iter, status, objective, iterations, forces) -> No
     codes = np.zeros(n, dtype=np.int64)
     its = np.zeros(n, dtype=np.int64)
     objs = np.full(n, np.nan)
+    args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs,
+            kernel_tolerances(), int(max_iter), pk.sizes, lams, codes, its, objs)  # fmt: skip
     with compile_notice():  # one line on stderr if numba is compiling (first use)
-        solve_members(
-            pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs,
-            kernel_tolerances(), int(max_iter), pk.chunks, pk.sizes, lams, codes, its, objs,
-        )  # fmt: skip
+        _run_chunks(n, args)
     final = codes >= 0  # SETUP_FAILED (-1): the socp fallback decides
     status[final] = _STATUS[codes[final]]
     iterations[:] = its

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from ..errors import InputError
@@ -21,9 +20,6 @@ from . import batch_setup as B
 from . import kernel as K
 
 __all__ = ["Packed", "check_problem", "pack"]
-
-#: chunks per thread (each chunk allocates its kernel buffers once)
-_CHUNKS_PER_THREAD = 4
 
 
 @dataclass
@@ -40,7 +36,6 @@ class Packed:
     tab: np.ndarray
     sizes: np.ndarray
     vstart: np.ndarray  # (n + 1,) first variable of each member in the stacked lambdas
-    chunks: np.ndarray
 
 
 def check_problem(i: int, p: ForceProblem) -> None:
@@ -185,6 +180,4 @@ def pack(items: list) -> Packed:
         ],
         dtype=np.int64,
     )
-    nch = min(n, _CHUNKS_PER_THREAD * numba.get_num_threads())
-    chunks = np.linspace(0, n, nch + 1).round().astype(np.int64)
-    return Packed(mi, mf, cd, kind, gflat, jflat, tlim, tab, sizes, vstart, chunks)
+    return Packed(mi, mf, cd, kind, gflat, jflat, tlim, tab, sizes, vstart)

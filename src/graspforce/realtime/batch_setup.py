@@ -29,11 +29,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from . import kernel as K
 
-__all__ = ["CD", "FILLED", "MF", "MI", "SETUP_FAILED", "solve_members"]
+__all__ = ["CD", "FILLED", "MF", "MI", "SETUP_FAILED", "solve_chunk"]
 
 #: the cf sections _fill_cf writes for every member (tests compare this with kernel.CF, so a
 #: section added to the kernel fails there until it is filled here)
@@ -398,31 +398,30 @@ def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, s
     return -2
 
 
-@njit(cache=True, parallel=True)
-def solve_members(mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, maxit, chunks, sizes,
-                  lams, codes, iters, objs):  # fmt: skip
-    """Set up and cold-solve every member, chunks of members in parallel (``prange``).
+@njit(cache=True, nogil=True)
+def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, maxit, sizes,
+                lams, codes, iters, objs):  # fmt: skip
+    """Set up and cold-solve members lo..hi-1 with one set of buffers (the GIL released).
 
-    sizes: (cf, wf, wi, ci, largest m) buffer sizes; each chunk allocates its buffers once.
-    Writes lambda into lams[v0 : v0 + m], the kernel status (or SETUP_FAILED) into codes,
-    the Newton iterations and ||lambda||^2.
+    sizes: (cf, wf, wi, ci, largest m) buffer sizes.  Writes lambda into lams[v0 : v0 + m],
+    the kernel status (or SETUP_FAILED) into codes, the Newton iterations and ||lambda||^2.
+    Chunks write disjoint entries, so threads may run chunks concurrently.
     """
-    for ch in prange(chunks.size - 1):
-        cf = np.empty(sizes[0])
-        wf = np.empty(sizes[1])
-        wi = np.empty(sizes[2], dtype=np.int64)
-        ci = np.empty(sizes[3], dtype=np.int64)
-        mmax = sizes[4]
-        scratch = np.empty(19 * mmax + _SMALL)
-        info = np.zeros(4)
-        for i in range(chunks[ch], chunks[ch + 1]):
-            code = _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi,
-                          scratch, mmax)  # fmt: skip
-            if code == SETUP_FAILED:
-                codes[i] = code
-                continue
-            v0 = mi[i, MI_V0]
-            lam = lams[v0 : v0 + ci[1]]
-            codes[i] = K.solve_one(gs[i], cf, ci, wf, wi, lam, maxit, info)
-            iters[i] = int(info[0])
-            objs[i] = info[2]
+    cf = np.empty(sizes[0])
+    wf = np.empty(sizes[1])
+    wi = np.empty(sizes[2], dtype=np.int64)
+    ci = np.empty(sizes[3], dtype=np.int64)
+    mmax = sizes[4]
+    scratch = np.empty(19 * mmax + _SMALL)
+    info = np.zeros(4)
+    for i in range(lo, hi):
+        code = _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi,
+                      scratch, mmax)  # fmt: skip
+        if code == SETUP_FAILED:
+            codes[i] = code
+            continue
+        v0 = mi[i, MI_V0]
+        lam = lams[v0 : v0 + ci[1]]
+        codes[i] = K.solve_one(gs[i], cf, ci, wf, wi, lam, maxit, info)
+        iters[i] = int(info[0])
+        objs[i] = info[2]

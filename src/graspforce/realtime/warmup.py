@@ -1,4 +1,4 @@
-"""Compile the real-time kernel ahead of the first solve (``graspforce warmup``).
+"""Compile the real-time kernels ahead of the first solve (``graspforce warmup``).
 
 numba compiles :mod:`graspforce.realtime.kernel` on its first use after an install (tens of
 seconds of CPU) and keeps the machine code in its on-disk cache (``cache=True``), so later
@@ -17,6 +17,7 @@ from ..contact import Contact
 from ..grasp import Grasp
 from ..problem import ForceProblem
 from .notice import compile_notice
+from .batch import solve_many
 from .solver import RealtimeSolver
 
 __all__ = ["compile_notice", "warmup"]
@@ -26,8 +27,9 @@ def warmup() -> float:
     """Compile (or load from numba's cache) the real-time kernel; returns the seconds taken.
 
     Sets up a RealtimeSolver on a small grasp with hard and soft contacts and torque
-    limits: the kernel has one signature (float64/int64 buffers), so this compiles every
-    path the solver uses.
+    limits, then solves a Grasp and that ForceProblem with :func:`solve_many`: the kernel
+    and the batch set-up have one signature each (float64/int64 buffers), so this compiles
+    every path the solver and ``gf.solve_many`` use.
     """
     start = time.perf_counter()
     contacts = [
@@ -39,5 +41,7 @@ def warmup() -> float:
     problem = ForceProblem(
         Grasp(contacts), jacobian=jac, torque_lower=-5 * np.ones(3), torque_upper=5 * np.ones(3)
     )
-    RealtimeSolver(problem).solve([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+    load = [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]
+    RealtimeSolver(problem).solve(load)
+    solve_many([problem.grasp, problem], load)
     return time.perf_counter() - start
