@@ -127,7 +127,7 @@ def test_rank_deficient_and_ill_conditioned_grasps():
     contacts (cond(G) > 1e6) take the SVD; a batch of them agrees with socp."""
     rng = np.random.default_rng(7)
     items = []
-    for t in range(12):
+    for _ in range(12):
         d = rng.normal(size=3)
         d /= np.linalg.norm(d)
         two = [gf.Contact(0.03 * d, -d, mu=0.8), gf.Contact(-0.03 * d, d, mu=0.6)]

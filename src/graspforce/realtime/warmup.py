@@ -16,8 +16,8 @@ import numpy as np
 from ..contact import Contact
 from ..grasp import Grasp
 from ..problem import ForceProblem
-from .notice import compile_notice
 from .batch import solve_many
+from .notice import compile_notice
 from .solver import RealtimeSolver
 
 __all__ = ["compile_notice", "warmup"]
