@@ -4,16 +4,21 @@ Run:  python benchmarks/batch.py [--n N]
 
 In ONE process: N new random grasps (4 hard contacts; 15 soft contacts) built as Grasp
 objects first (not timed), one load each (some infeasible), then timed: the whole
-``gf.solve_many(grasps, wrenches)`` call (set-up included) and, on the first 300, a loop of
-``gf.solve(gf.ForceProblem(grasp), w)`` (socp).  Prints grasps per second, the ratio, status
-mismatches and the worst relative objective difference.  A figure, not a test.
+``gf.solve_many(grasps, wrenches)`` call (set-up included; a new list of Grasp objects for
+each of the 3 repeats, best wall time kept, with the process CPU time of that call summed
+over its threads) and, on the first 300, a loop of ``gf.solve(gf.ForceProblem(grasp), w)``
+(socp).  Prints grasps per second, CPU microseconds per grasp, the ratio, status mismatches,
+the worst relative objective difference and the load average (the machine may be shared:
+wall figures then drop, CPU figures much less).  A figure, not a test.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
+import numba
 import numpy as np
 
 import graspforce as gf
@@ -41,13 +46,15 @@ def main() -> None:
     args = ap.parse_args()
     gf.solve_many(grasps(4, 4, "hard", 0), np.zeros(6))  # compile / load the cache
     for nc, model in ((4, "hard"), (15, "soft")):
-        gr = grasps(args.n, nc, model, seed=nc)
         gs = np.random.default_rng(1).normal(size=(args.n, 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
-        best = np.inf
-        for _ in range(3):
-            t0 = time.perf_counter()
+        best, cpu = np.inf, np.nan
+        for rep in range(3):
+            gr = grasps(args.n, nc, model, seed=nc + 100 * rep)  # new Grasp objects each time
+            c0, t0 = time.process_time(), time.perf_counter()
             res = gf.solve_many(gr, gs)
-            best = min(best, time.perf_counter() - t0)
+            wall = time.perf_counter() - t0
+            if wall < best:
+                best, cpu = wall, time.process_time() - c0
         k = min(300, args.n)
         t0 = time.perf_counter()
         ref = [gf.solve(gf.ForceProblem(g), w) for g, w in zip(gr[:k], gs[:k])]
@@ -60,9 +67,11 @@ def main() -> None:
         rate = args.n / best
         print(
             f"{nc:>2} {model}: solve_many {rate:,.0f} grasps/s (best of 3, {args.n} grasps, "
-            f"{100 * np.mean(res.status == 'infeasible'):.0f}% infeasible, "
-            f"{int(res.fallback.sum())} socp fallbacks); loop of gf.solve {1 / t_loop:,.0f}/s; "
-            f"ratio {rate * t_loop:.0f}x; mismatches {mism}/{k}; worst rel objective {rel:.1e}",
+            f"{100 * np.mean(res.status == 'infeasible'):.1f}% infeasible, "
+            f"{int(res.fallback.sum())} socp fallbacks; CPU {1e6 * cpu / args.n:.1f} us/grasp "
+            f"on {numba.get_num_threads()} threads); loop of gf.solve {1 / t_loop:,.0f}/s; "
+            f"ratio {rate * t_loop:.0f}x; mismatches {mism}/{k}; worst rel objective {rel:.1e}; "
+            f"load average {os.getloadavg()[0]:.1f}",
             flush=True,
         )
 

@@ -14,7 +14,7 @@ failed, undecided) is solved again by ``socp`` (counted in ``fallback``).
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from itertools import pairwise
 
@@ -39,6 +39,8 @@ _FINAL = (K.OPTIMAL, K.INFEASIBLE, K.OUTSIDE_RANGE)
 MAX_ITER = 60
 #: fewest members per chunk handed to a thread (smaller batches run in the calling thread)
 _MIN_CHUNK = 32
+#: members packed at once (the next block is packed while this one solves)
+_BLOCK = 2048
 _POOL: tuple[int, ThreadPoolExecutor] | None = None
 
 
@@ -151,23 +153,20 @@ def solve_many(
     return BatchResult(status.astype(str), objective, forces, iterations, fallback, items, gs)
 
 
-def _run_chunks(n: int, args: tuple) -> None:
-    """solve_chunk over chunks of members, on numba.get_num_threads() threads.
+def _start_chunks(n: int, args: tuple, workers: int) -> list[Future]:
+    """solve_chunk over chunks of n members on the thread pool (futures to wait for).
 
-    solve_chunk releases the GIL, so a thread pool keeps every core busy; chunks of about
-    n / (8 threads) members are handed out as threads become free, which balances members
-    of different cost (and cores shared with other work) better than a static split.
+    solve_chunk releases the GIL, so the pool keeps every core busy while the calling thread
+    packs the next block; chunks of about n / (4 threads) members are handed out as threads
+    become free, which balances members of different cost (and cores shared with other
+    work) better than a static split.  Small batches, or one thread, run right here.
     """
-    workers = numba.get_num_threads()
     if workers == 1 or n < 2 * _MIN_CHUNK:
         solve_chunk(0, n, *args)
-        return
-    size = max(_MIN_CHUNK, -(-n // (8 * workers)))
-    starts = range(0, n, size)
+        return []
+    size = max(_MIN_CHUNK, -(-n // (4 * workers)))
     pool = _pool(workers)
-    futures = [pool.submit(solve_chunk, lo, min(lo + size, n), *args) for lo in starts]
-    for f in futures:
-        f.result()
+    return [pool.submit(solve_chunk, lo, min(lo + size, n), *args) for lo in range(0, n, size)]
 
 
 def _pool(workers: int) -> ThreadPoolExecutor:
@@ -178,21 +177,31 @@ def _pool(workers: int) -> ThreadPoolExecutor:
 
 
 def _fast_path(items, gs, max_iter, status, objective, iterations, forces) -> None:
-    """The compiled set-up and solve of every member ("" status where the fast path failed)."""
-    pk = pack(items)
+    """The compiled set-up and solve of every member ("" status where the fast path failed).
+
+    Blocks of _BLOCK members: block b + 1 is packed (Python) while block b solves (compiled,
+    on the pool), so the serial packing overlaps the parallel solve.
+    """
     n = len(items)
-    lams = np.full(pk.vstart[-1], np.nan)
     codes = np.zeros(n, dtype=np.int64)
     its = np.zeros(n, dtype=np.int64)
     objs = np.full(n, np.nan)
-    args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs,
-            kernel_tolerances(), int(max_iter), pk.sizes, lams, codes, its, objs)  # fmt: skip
+    tols, workers, blocks = kernel_tolerances(), numba.get_num_threads(), []
     with compile_notice():  # one line on stderr if numba is compiling (first use)
-        _run_chunks(n, args)
+        for lo in range(0, n, _BLOCK):
+            hi = min(lo + _BLOCK, n)
+            pk = pack(items[lo:hi])
+            lams = np.full(pk.vstart[-1], np.nan)
+            out = (lams, codes[lo:hi], its[lo:hi], objs[lo:hi])
+            args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs[lo:hi],
+                    tols, int(max_iter), pk.sizes, *out)  # fmt: skip
+            blocks.append((lo, hi, pk.vstart.tolist(), lams, _start_chunks(hi - lo, args, workers)))
+        for lo, hi, vstart, lams, futures in blocks:
+            for f in futures:
+                f.result()
+            forces[lo:hi] = [lams[a:b] for a, b in pairwise(vstart)]  # views of one array
     final = codes >= 0  # SETUP_FAILED (-1): the socp fallback decides
     status[final] = _STATUS[codes[final]]
     iterations[:] = its
     ok = codes == K.OPTIMAL
     objective[ok] = objs[ok]
-    bounds = pk.vstart.tolist()
-    forces[:] = [lams[a:b] for a, b in pairwise(bounds)]  # views of one array

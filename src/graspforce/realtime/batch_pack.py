@@ -116,10 +116,16 @@ def _problem_parts(problems: list[ForceProblem]):
 
 
 def _templates(keys: np.ndarray):
-    """(template base row per member, the table): kernel.layout bounds for ranks 1..6."""
-    uniq, inverse = np.unique(keys, axis=0, return_inverse=True)
+    """(template base row per member, the table): kernel.layout bounds for ranks 1..6.
+
+    keys (n, 4) int: (n_contacts, m, q, k) per member, folded into one int64 for np.unique
+    (a 1-D sort; np.unique(axis=0) is ten times slower).
+    """
+    top = keys.max(axis=0) + 1
+    code = ((keys[:, 0] * top[1] + keys[:, 1]) * top[2] + keys[:, 2]) * top[3] + keys[:, 3]
+    _, first, inverse = np.unique(code, return_index=True, return_inverse=True)
     rows = []
-    for nc, m, q, k in uniq.tolist():
+    for nc, m, q, k in keys[first].tolist():
         for r in range(1, 7):
             cf, wf, wi = K.layout(nc, m, r, q, k)
             rows.append(np.concatenate([K.bounds(cf), K.bounds(wf), K.bounds(wi)]))

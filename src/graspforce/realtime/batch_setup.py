@@ -65,7 +65,7 @@ _RANK_TOL = 1e-10
 _SMALL = 6 * 36
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _grasp_matrix(cd, kind, c0, c1, cx, cy, cz, G):
     """G (6, m) of contacts c0..c1-1 about (cx, cy, cz): G_i = [R_i; [p_i - c]x R_i] (+ n_i)."""
     o = 0
@@ -92,7 +92,7 @@ def _grasp_matrix(cd, kind, c0, c1, cx, cy, cz, G):
             o += 3
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _gram(X, m, M):
     """M = X X^T (6, 6) for X (6, m)."""
     for a in range(6):
@@ -104,7 +104,7 @@ def _gram(X, m, M):
             M[b, a] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _chol_inverse(M, L, Li):
     """M = L L^T (6 x 6) and Li = L^-1 (both lower triangular); False if not PD."""
     for j in range(6):
@@ -134,7 +134,7 @@ def _chol_inverse(M, L, Li):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lower_times(T, X, m, out):
     """out = T X for T (6, 6) lower triangular, X (6, m) (out may not alias X)."""
     for a in range(6):
@@ -145,7 +145,7 @@ def _lower_times(T, X, m, out):
             out[a, j] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _cholqr2(Gs, m, E, S, small):
     """E (6, m), S (6, 6) by Cholesky-QR twice (module docstring); False: use the SVD."""
     M = small[0:36].reshape((6, 6))
@@ -199,7 +199,7 @@ def _svd_basis(Gs, m, E, S, Up):
     return r
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _member_g(i, mi, mf, cd, kind, gflat, G, m):
     """The unscaled G (6, m) of member i into G."""
     if mi[i, MI_TYPE] == GRASP:
@@ -212,7 +212,7 @@ def _member_g(i, mi, mf, cd, kind, gflat, G, m):
                 G[a, j] = gflat[o + a * m + j]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _winv(i, mi, mf, kind, winv):
     """1/W (m,): 1 except 1/torsion_weight on soft contacts' l_m."""
     tw = mf[i, MF_TW]
@@ -227,7 +227,7 @@ def _winv(i, mi, mf, kind, winv):
             o += 3
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _torque_rows(i, mi, jflat, tlim, winv, A, bconst, r, nrow, m):
     """Rows r.. of A and bconst from the finite torque limits, as RealtimeSolver builds them.
 
@@ -264,7 +264,7 @@ def _torque_rows(i, mi, jflat, tlim, winv, A, bconst, r, nrow, m):
     return never, row
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, tols):
     """Every cf section of member i (E, S, Up the basis); returns (never, ok)."""
     q, k = mi[i, MI_Q], mi[i, MI_K]
@@ -290,7 +290,7 @@ def _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, to
         for a in range(6 - r):
             Uc[a, b] = Up[a, b]
     _fill_contacts(i, mi, mf, cd, nc, bc, cf)
-    cf[bc[K.CF.WINV] : bc[K.CF.WINV + 1]] = winv[:m]
+    _copy(winv, cf, bc[K.CF.WINV], m)
     Gc = cf[bc[K.CF.G] : bc[K.CF.G + 1]].reshape((6, m))
     P = cf[bc[K.CF.PINV] : bc[K.CF.PINV + 1]].reshape((m, 6))
     for j in range(m):  # P = W^-1 E^T S: G P = Gs E^T S = I on range(G)
@@ -309,11 +309,11 @@ def _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, to
         tu[jj] = tlim[j0 + jj, 1]
         for j in range(m):
             JT[jj, j] = jflat[joff + j * k + jj]
-    cf[bc[K.CF.TOLS] : bc[K.CF.TOLS + 1]] = tols
+    _copy(tols, cf, bc[K.CF.TOLS], tols.size)
     return never, True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _fill_contacts(i, mi, mf, cd, nc, bc, cf):
     """The per-contact sections MU, D3 = 1/(w mu_t), FMIN and TINV of member i."""
     c0 = mi[i, MI_C0]
@@ -329,7 +329,7 @@ def _fill_contacts(i, mi, mf, cd, nc, bc, cf):
         fmin[c] = cd[c0 + c, CD_FMIN]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _header(ci, kind, c0, nc, m, r, q, k, never, bnd):
     """The kernel's int header ci (see kernel.header) for one member."""
     ci[0], ci[1], ci[2], ci[3], ci[4], ci[5], ci[6] = nc, m, r, q, k, r + q, 1 if never else 0
@@ -343,7 +343,7 @@ def _header(ci, kind, c0, nc, m, r, q, k, never, bnd):
         ci[base + a] = bnd[a]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _cold(wf, wi, bw, bi):
     """A cold start: wf and wi zeroed, except the warm-start table (read below TAB[0] = 0)."""
     t0, t1 = bw[K.WF.TABB], bw[K.WF.TABW + 1]
@@ -355,7 +355,7 @@ def _cold(wf, wi, bw, bi):
         wi[a] = 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _n_vars(kind, c0, c1):
     m = 0
     for c in range(c0, c1):
@@ -363,38 +363,84 @@ def _n_vars(kind, c0, c1):
     return m
 
 
-@njit(cache=True)
-def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
-    """Fill the kernel buffers for member i; returns -2 (ready) or SETUP_FAILED."""
-    c0, c1 = mi[i, MI_C0], mi[i, MI_C1]
-    nc = c1 - c0
-    m = _n_vars(kind, c0, c1)
+@njit(cache=True, _nrt=False)
+def _copy(src, dst, o, n):
+    """dst[o : o + n] = src[:n] (a loop: no temporary for a possible overlap)."""
+    for a in range(n):
+        dst[o + a] = src[a]
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _scratch(scratch, m, mmax):
+    """Views of the chunk's flat scratch: G, Gs, E (6, m), 1/W (m,), the 6 x 6 blocks.
+
+    Inlined, and only into functions with the runtime off: an array returned from a
+    runtime-off function into a runtime-on one would be released there (never acquired).
+    """
     G = scratch[: 6 * m].reshape((6, m))
     Gs = scratch[6 * mmax : 6 * mmax + 6 * m].reshape((6, m))
     E = scratch[12 * mmax : 12 * mmax + 6 * m].reshape((6, m))
     winv = scratch[18 * mmax : 18 * mmax + m]
     small = scratch[19 * mmax : 19 * mmax + _SMALL]
-    S = small[144:180].reshape((6, 6))
-    Up = small[180:216].reshape((6, 6))
+    return G, Gs, E, winv, small
+
+
+@njit(cache=True, _nrt=False)
+def _fast_basis(i, mi, mf, cd, kind, gflat, scratch, mmax):
+    """G, 1/W, Gs = G W^-1 of member i and its Cholesky-QR basis: 6, or 0 (take the SVD)."""
+    m = _n_vars(kind, mi[i, MI_C0], mi[i, MI_C1])
+    G, Gs, E, winv, small = _scratch(scratch, m, mmax)
     _member_g(i, mi, mf, cd, kind, gflat, G, m)
     _winv(i, mi, mf, kind, winv)
     for a in range(6):
         for j in range(m):
             Gs[a, j] = G[a, j] * winv[j]
+    S = small[144:180].reshape((6, 6))
     if m >= 6 and _cholqr2(Gs, m, E, S, small):
-        r = 6
-    else:
-        r = _svd_basis(np.ascontiguousarray(Gs), m, E, S, Up)
-    if r == 0:
-        return SETUP_FAILED
+        return 6
+    return 0
+
+
+@njit(cache=True, _nrt=False)
+def _fill(i, r, mi, mf, cd, kind, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
+    """The kernel buffers of member i from its basis (rank r); False if the layout is off."""
+    c0, c1 = mi[i, MI_C0], mi[i, MI_C1]
+    nc = c1 - c0
+    m = _n_vars(kind, c0, c1)
+    G, _, E, winv, small = _scratch(scratch, m, mmax)
+    S = small[144:180].reshape((6, 6))
+    Up = small[180:216].reshape((6, 6))
     bnd = tab[mi[i, MI_TBASE] + r - 1]
     ncf, nwf = K._NCF + 1, K._NWF + 1
     bc, bw, bi = bnd[:ncf], bnd[ncf : ncf + nwf], bnd[ncf + nwf :]
     never, ok = _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, tols)
     if not ok:
-        return SETUP_FAILED
+        return False
     _header(ci, kind, c0, nc, m, r, mi[i, MI_Q], mi[i, MI_K], never, bnd)
     _cold(wf, wi, bw, bi)
+    return True
+
+
+@njit(cache=True)
+def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
+    """Fill the kernel buffers for member i; returns -2 (ready) or SETUP_FAILED.
+
+    Only the SVD (rank-deficient or ill-conditioned G) allocates; the rest runs with numba's
+    runtime off (no reference counts on the ~40 views, as in the kernel).
+    """
+    r = _fast_basis(i, mi, mf, cd, kind, gflat, scratch, mmax)
+    if r == 0:  # the same views as _scratch, made here (runtime on)
+        m = _n_vars(kind, mi[i, MI_C0], mi[i, MI_C1])
+        Gs = scratch[6 * mmax : 6 * mmax + 6 * m].reshape((6, m))
+        E = scratch[12 * mmax : 12 * mmax + 6 * m].reshape((6, m))
+        small = scratch[19 * mmax : 19 * mmax + _SMALL]
+        S = small[144:180].reshape((6, 6))
+        Up = small[180:216].reshape((6, 6))
+        r = _svd_basis(np.ascontiguousarray(Gs), m, E, S, Up)
+    if r == 0:
+        return SETUP_FAILED
+    if not _fill(i, r, mi, mf, cd, kind, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
+        return SETUP_FAILED
     return -2
 
 
