@@ -3,7 +3,8 @@
 Run:  python benchmarks/batch.py [--n N]
 
 In ONE process: N new random grasps (4 hard contacts; 15 soft contacts) built as Grasp
-objects first (not timed), one load each (some infeasible), then timed: the whole
+objects first (not timed; every 10th on a cap), one load each (some infeasible),
+then timed: the whole
 ``gf.solve_many(grasps, wrenches)`` call (set-up included; a new list of Grasp objects for
 each of the 3 repeats, best wall time kept, with the process CPU time of that call summed
 over its threads) and, on the first 300, a loop of ``gf.solve(gf.ForceProblem(grasp), w)``
@@ -26,11 +27,18 @@ from graspforce.contact import fibonacci_sphere
 
 
 def grasps(n: int, nc: int, model: str, seed: int) -> list[gf.Grasp]:
+    """n random grasps of a sphere (radius 3 cm); every 10th has its contacts on a cap round
+    the bottom only (normals at least ~45 degrees up: loads lifting the object are infeasible
+    for it)."""
     rng = np.random.default_rng(seed)
     out = []
-    for _ in range(n):
+    for i in range(n):
         d = fibonacci_sphere(nc) + 0.4 * rng.normal(size=(nc, 3))
         d /= np.linalg.norm(d, axis=1, keepdims=True)
+        if i % 10 == 9:
+            d[:, :2] *= 0.7 / np.linalg.norm(d[:, :2], axis=1, keepdims=True)
+            d[:, 2] = -0.7
+            d /= np.linalg.norm(d, axis=1, keepdims=True)
         tors = 0.005 if model == "soft" else None
         mu = rng.uniform(0.3, 1.0, size=nc)
         cs = [

@@ -444,6 +444,31 @@ def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, s
     return -2
 
 
+@njit(cache=True, _nrt=False)
+def _retry(g, cf, ci, wf, wi, lam, maxit, info):
+    """Solve again from the unconstrained optimum's multipliers when the cold start failed.
+
+    w = 2 S g makes z = -A^T w / 2 = -G^+ g, the minimum-norm equilibrium forces: another
+    Newton path, so other candidate rays for the certificate search.  An answer from here
+    is as exact as any (the compiled check, or an exact Farkas certificate); a second failure
+    goes to socp.
+    """
+    nc, r = ci[0], ci[2]
+    o = K._H + 2 * nc
+    bc = ci[o : o + K._NCF + 1]
+    bw = ci[o + K._NCF + 1 : o + K._NCF + K._NWF + 2]
+    bi = ci[o + K._NCF + K._NWF + 2 : o + K._NCF + K._NWF + K._NWI + 3]
+    _cold(wf, wi, bw, bi)
+    S = cf[bc[K.CF.S] : bc[K.CF.S + 1]]
+    w = wf[bw[K.WF.W] : bw[K.WF.W + 1]]
+    for a in range(r):
+        acc = 0.0
+        for j in range(6):
+            acc += S[a * 6 + j] * g[j]
+        w[a] = 2.0 * acc
+    return K.solve_one(g, cf, ci, wf, wi, lam, maxit, info)
+
+
 @njit(cache=True, nogil=True)
 def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, maxit, sizes,
                 lams, codes, iters, objs):  # fmt: skip
@@ -468,6 +493,11 @@ def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, max
             continue
         v0 = mi[i, MI_V0]
         lam = lams[v0 : v0 + ci[1]]
-        codes[i] = K.solve_one(gs[i], cf, ci, wf, wi, lam, maxit, info)
-        iters[i] = int(info[0])
+        code = K.solve_one(gs[i], cf, ci, wf, wi, lam, maxit, info)
+        its = int(info[0])
+        if code == K.UNDECIDED or code == K.NO_CONVERGENCE or code == K.CHECK_FAILED:
+            code = _retry(gs[i], cf, ci, wf, wi, lam, maxit, info)
+            its += int(info[0])
+        codes[i] = code
+        iters[i] = its
         objs[i] = info[2]
