@@ -190,3 +190,13 @@ def test_refused_problems():
         gf.solve_many([gf.ForceProblem(g, torsion_weight=0.0)], [0, 0, -1, 0, 0, 0])
     with pytest.raises(InputError):
         gf.solve_many([g], [0, 0, np.nan, 0, 0, 0])
+
+
+def test_few_iterations_retry_and_fallback_keep_the_answers():
+    """With max_iter = 3 many cold solves stop early: the retry from the minimum-norm
+    multipliers or the socp fallback answers them, with socp's answers."""
+    grasps = _grasps(40, ("hard", "soft"), 12)
+    gs = np.random.default_rng(5).normal(size=(40, 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
+    res = gf.solve_many(grasps, gs, max_iter=3)
+    assert 0 < res.fallback.sum() < 40
+    _agree(grasps, res, gs)
