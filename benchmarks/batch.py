@@ -1,6 +1,6 @@
 """Throughput of gf.solve_many against a loop of gf.solve(gf.ForceProblem(grasp), w).
 
-Run:  python benchmarks/batch.py [--n N]
+Run:  python benchmarks/batch.py [--n N] [--profile]
 
 In ONE process: N new random grasps (4 hard contacts; 15 soft contacts) built as Grasp
 objects first (not timed; every 10th on a cap), one load each (some infeasible),
@@ -48,9 +48,35 @@ def grasps(n: int, nc: int, model: str, seed: int) -> list[gf.Grasp]:
     return out
 
 
+def profile(gr: list[gf.Grasp], gs: np.ndarray) -> str:
+    """Thread CPU us per grasp of the three parts, in this thread: packing the Grasp objects
+    (Python), the compiled set-up alone (Newton iterations 0) and set-up + solve."""
+    from graspforce.realtime.batch_pack import pack
+    from graspforce.realtime.batch_setup import solve_chunk
+    from graspforce.realtime.solver import kernel_tolerances
+
+    n, out = len(gr), []
+    t0 = time.thread_time()
+    pk = pack(gr)
+    out.append(time.thread_time() - t0)
+    for maxit in (0, 60):
+        lams = np.full(pk.vstart[-1], np.nan)
+        res = (np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n))
+        t0 = time.thread_time()
+        solve_chunk(0, n, pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs,
+                    kernel_tolerances(), maxit, pk.sizes, lams, *res)  # fmt: skip
+        out.append(time.thread_time() - t0)
+    pack_t, setup_t, both_t = (1e6 * t / n for t in out)
+    return (
+        f"profile (thread CPU us/grasp, one thread): pack {pack_t:.1f}, compiled set-up "
+        f"{setup_t:.1f}, Newton solve {both_t - setup_t:.1f}"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=20000)
+    ap.add_argument("--profile", action="store_true", help="also print the time split")
     args = ap.parse_args()
     gf.solve_many(grasps(4, 4, "hard", 0), np.zeros(6))  # compile / load the cache
     for nc, model in ((4, "hard"), (15, "soft")):
@@ -82,6 +108,8 @@ def main() -> None:
             f"load average {os.getloadavg()[0]:.1f}",
             flush=True,
         )
+        if args.profile:
+            print("   ", profile(grasps(args.n, nc, model, seed=nc + 1000), gs), flush=True)
 
 
 if __name__ == "__main__":
