@@ -193,8 +193,8 @@ def test_refused_problems():
 
 
 def test_few_iterations_retry_and_fallback_keep_the_answers():
-    """With max_iter = 3 many cold solves stop early: the retry from the minimum-norm
-    multipliers or the socp fallback answers them, with socp's answers."""
+    """With max_iter = 3 many solves stop early: the second start (w = 0) or the socp
+    fallback answers them, with socp's answers."""
     grasps = _grasps(40, ("hard", "soft"), 12)
     gs = np.random.default_rng(5).normal(size=(40, 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
     res = gf.solve_many(grasps, gs, max_iter=3)

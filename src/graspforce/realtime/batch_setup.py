@@ -22,6 +22,10 @@ Buffers.  One set of cf/wf/wi/ci buffers per chunk of members (sized for the lar
 of the batch), reused: every cf section and the ci header are rewritten per member, wf and
 wi zeroed (a cold start) except the warm-start table, which the kernel reads only below its
 entry count (wi TAB[0] = 0 here).
+
+Start.  Each member is solved from w = 2 S g (the minimum-norm forces, see _attempt), and
+once more from w = 0 when that leaves it undecided or unconverged; the caller hands what is
+still open to socp.
 """
 
 from __future__ import annotations
@@ -411,14 +415,12 @@ def _fill(i, r, mi, mf, cd, kind, jflat, tlim, tab, tols, cf, ci, wf, wi, scratc
     S = small[144:180].reshape((6, 6))
     Up = small[180:216].reshape((6, 6))
     bnd = tab[mi[i, MI_TBASE] + r - 1]
-    ncf, nwf = K._NCF + 1, K._NWF + 1
-    bc, bw, bi = bnd[:ncf], bnd[ncf : ncf + nwf], bnd[ncf + nwf :]
+    bc = bnd[: K._NCF + 1]
     never, ok = _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, tols)
     if not ok:
         return False
     _header(ci, kind, c0, nc, m, r, mi[i, MI_Q], mi[i, MI_K], never, bnd)
-    _cold(wf, wi, bw, bi)
-    return True
+    return True  # wf and wi: zeroed by _attempt
 
 
 @njit(cache=True)
@@ -445,13 +447,14 @@ def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, s
 
 
 @njit(cache=True, _nrt=False)
-def _retry(g, cf, ci, wf, wi, lam, maxit, info):
-    """Solve again from the unconstrained optimum's multipliers when the cold start failed.
+def _attempt(g, cf, ci, wf, wi, lam, maxit, info, interior):
+    """One kernel solve from a cold state: w = 2 S g (interior) or w = 0.
 
-    w = 2 S g makes z = -A^T w / 2 = -G^+ g, the minimum-norm equilibrium forces: another
-    Newton path, so other candidate rays for the certificate search.  An answer from here
-    is as exact as any (the compiled check, or an exact Farkas certificate); a second failure
-    goes to socp.
+    w = 2 S g makes z = -A^T w / 2 = -G^+ g (torque multipliers 0), the minimum-norm
+    equilibrium forces, the optimum whenever they lie in the cones: about one Newton
+    iteration fewer than w = 0 on these batches.  The two starts take different Newton
+    paths, so a member one of them leaves undecided (no exact certificate found) or
+    unconverged often gets its exact answer from the other.
     """
     nc, r = ci[0], ci[2]
     o = K._H + 2 * nc
@@ -459,13 +462,14 @@ def _retry(g, cf, ci, wf, wi, lam, maxit, info):
     bw = ci[o + K._NCF + 1 : o + K._NCF + K._NWF + 2]
     bi = ci[o + K._NCF + K._NWF + 2 : o + K._NCF + K._NWF + K._NWI + 3]
     _cold(wf, wi, bw, bi)
-    S = cf[bc[K.CF.S] : bc[K.CF.S + 1]]
-    w = wf[bw[K.WF.W] : bw[K.WF.W + 1]]
-    for a in range(r):
-        acc = 0.0
-        for j in range(6):
-            acc += S[a * 6 + j] * g[j]
-        w[a] = 2.0 * acc
+    if interior:
+        S = cf[bc[K.CF.S] : bc[K.CF.S + 1]]
+        w = wf[bw[K.WF.W] : bw[K.WF.W + 1]]
+        for a in range(r):
+            acc = 0.0
+            for j in range(6):
+                acc += S[a * 6 + j] * g[j]
+            w[a] = 2.0 * acc
     return K.solve_one(g, cf, ci, wf, wi, lam, maxit, info)
 
 
@@ -493,10 +497,10 @@ def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, max
             continue
         v0 = mi[i, MI_V0]
         lam = lams[v0 : v0 + ci[1]]
-        code = K.solve_one(gs[i], cf, ci, wf, wi, lam, maxit, info)
+        code = _attempt(gs[i], cf, ci, wf, wi, lam, maxit, info, True)
         its = int(info[0])
         if code == K.UNDECIDED or code == K.NO_CONVERGENCE or code == K.CHECK_FAILED:
-            code = _retry(gs[i], cf, ci, wf, wi, lam, maxit, info)
+            code = _attempt(gs[i], cf, ci, wf, wi, lam, maxit, info, False)  # then socp
             its += int(info[0])
         codes[i] = code
         iters[i] = its
