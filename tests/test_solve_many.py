@@ -200,3 +200,18 @@ def test_few_iterations_retry_and_fallback_keep_the_answers():
     res = gf.solve_many(grasps, gs, max_iter=3)
     assert 0 < res.fallback.sum() < 40
     _agree(grasps, res, gs)
+
+
+def _statuses_in_child(n):
+    grasps = _grasps(n, ("hard",), 13)
+    return list(gf.solve_many(grasps, [0, 0, -2.0, 0, 0, 0.01]).status)
+
+
+def test_a_forked_child_gets_its_own_thread_pool():
+    """A child forked after a batch (study workers) inherits the pool object without its
+    threads: its batches must still run (not hang)."""
+    import multiprocessing as mp
+
+    expected = _statuses_in_child(200)  # the parent's pool now exists
+    with mp.get_context("fork").Pool(1) as pool:
+        assert pool.apply_async(_statuses_in_child, (200,)).get(timeout=120) == expected

@@ -14,6 +14,7 @@ failed, undecided) is solved again by ``socp`` (counted in ``fallback``).
 
 from __future__ import annotations
 
+import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from itertools import pairwise
@@ -41,7 +42,7 @@ MAX_ITER = 60
 _MIN_CHUNK = 32
 #: members packed at once (the next block is packed while this one solves)
 _BLOCK = 2048
-_POOL: tuple[int, ThreadPoolExecutor] | None = None
+_POOL: tuple[tuple[int, int], ThreadPoolExecutor] | None = None
 
 
 @dataclass
@@ -170,9 +171,12 @@ def _start_chunks(n: int, args: tuple, workers: int) -> list[Future]:
 
 
 def _pool(workers: int) -> ThreadPoolExecutor:
+    """The module's thread pool, made again for another thread count or after a fork (a
+    forked child inherits the pool object but not its threads)."""
     global _POOL
-    if _POOL is None or _POOL[0] != workers:
-        _POOL = (workers, ThreadPoolExecutor(workers, thread_name_prefix="graspforce-batch"))
+    key = (workers, os.getpid())
+    if _POOL is None or _POOL[0] != key:
+        _POOL = (key, ThreadPoolExecutor(workers, thread_name_prefix="graspforce-batch"))
     return _POOL[1]
 
 
