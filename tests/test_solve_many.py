@@ -215,3 +215,23 @@ def test_a_forked_child_gets_its_own_thread_pool():
     expected = _statuses_in_child(200)  # the parent's pool now exists
     with mp.get_context("fork").Pool(1) as pool:
         assert pool.apply_async(_statuses_in_child, (200,)).get(timeout=120) == expected
+
+
+def test_raw_matrix_problems_and_single_contacts():
+    """ForceProblem.from_matrices members and one-contact grasps (m < 6: the SVD, rank 3-4,
+    most loads outside range(G)) agree with socp."""
+    rng = np.random.default_rng(21)
+    items = [
+        gf.Grasp([gf.Contact([0, 0, -0.03], [0, 0, 1], mu=0.5)]),
+        gf.Grasp([gf.Contact([0, 0, -0.03], [0, 0, 1], mu=0.5, model="soft", torsion=0.01)]),
+    ]
+    for t in range(4):
+        G = gf.ForceProblem(_grasps(1, ("hard", "soft"), 30 + t)[0])
+        items.append(gf.ForceProblem.from_matrices(G.G, G.models, G.mu, np.where(
+            np.isnan(G.torsion), 0.01, G.torsion), min_normal=0.2 * (t % 2)))  # fmt: skip
+    gs = rng.normal(size=(len(items), 6)) * [5, 5, 5, 0.1, 0.1, 0.1]
+    gs[0] = [0, 0, -3.0, 0, 0, 0]  # in range(G) of the single contacts
+    gs[1] = [0, 0, -3.0, 0, 0, 0.01]
+    res = gf.solve_many(items, gs)
+    assert res.status[0] == res.status[1] == "optimal"
+    _agree(items, res, gs)
