@@ -10,7 +10,8 @@ such pair gives the same optimum (a rotation of E and S rotates the dual multipl
 With Gs = G W^-1 of full rank 6:  M = Gs Gs^T = L L^T,  E1 = L^-1 Gs (orthonormal up to
 eps cond(Gs)^2), then once more  E1 E1^T = L2 L2^T,  E = L2^-1 E1 (orthonormal to round-off
 while cond(Gs) < 1e8),  S = L2^-1 L^-1, and the weighted pseudoinverse used to put lambda
-exactly on the equilibrium plane is  P = W^-1 E^T S  (G P r = r for every r).  Cost O(36 m)
+exactly on the equilibrium plane is  P = W^-1 E^T S  (G P = I at rank 6; the SVD's
+P = W^-1 V_r S_r^-1 U_r^T is the identity on range(G) at lower rank).  Cost O(36 m)
 against ~20 us for numba's SVD of a 6 x m matrix.  The first pass also bounds the condition
 number: trace(M) ||L^-1||_F^2 lies in [cond^2, 36 cond^2], so when it exceeds 1e12 (cond(Gs)
 may exceed 1e6) or m < 6 or a Cholesky pivot fails, the member takes the SVD (rank cut 1e-10
@@ -46,7 +47,7 @@ FILLED = ("A", "AT", "BCONST", "S", "UP", "MU", "D3", "FMIN", "TINV", "WINV", "G
 
 #: columns of the member int table mi (n, 10): type, contacts c0..c1-1, first variable,
 #: offsets of G (6, m) in gflat and of J (m, k) in jflat (problems), first joint (rows of
-#: tlim), joints k, torque rows q, the first of the member's 7 template rows (rank 0..6)
+#: tlim), joints k, torque rows q, the first of the member's 6 template rows (rank 1..6)
 MI_TYPE, MI_C0, MI_C1, MI_V0, MI_GOFF, MI_JOFF, MI_J0, MI_K, MI_Q, MI_TBASE = range(10)
 MI = 10
 #: columns of the member float table mf (n, 4): centre xyz [m], torsion weight
