@@ -235,3 +235,13 @@ def test_raw_matrix_problems_and_single_contacts():
     res = gf.solve_many(items, gs)
     assert res.status[0] == res.status[1] == "optimal"
     _agree(items, res, gs)
+
+
+def test_other_methods_member_by_member():
+    grasps = _grasps(4, ("hard", "soft"), 17)
+    w = [0.0, 0.0, -3.0, 0.0, 0.01, 0.0]
+    res = gf.solve_many(grasps, w, method="socp")
+    _agree(grasps, res, np.tile(w, (4, 1)))
+    assert not res.fallback.any()
+    with pytest.raises(InputError, match="unknown method"):
+        gf.solve_many(grasps, w, method="nope")

@@ -114,7 +114,7 @@ def solve_many(
     dual Newton solve of every member, parallel over the cores, ``socp`` again where the
     fast path fails (``fallback``); any other method name solves each member with it.
     """
-    from ..solvers import get_solver, methods
+    from ..solvers import methods
 
     try:
         items = None if isinstance(grasps_or_problems, Grasp) else list(grasps_or_problems)
@@ -131,27 +131,41 @@ def solve_many(
         raise InputError(f"unknown method {method!r}; available: {', '.join(methods())}")
     n = len(items)
     gs = _wrenches(wrenches, n)
-    status = np.full(n, "", dtype=object)
-    objective = np.full(n, np.nan)
-    iterations = np.zeros(n, dtype=np.int64)
-    fallback = np.zeros(n, dtype=bool)
-    forces: list[np.ndarray] = [None] * n  # type: ignore[list-item]
+    out = _Answers(n)
     if method == "realtime":
         for i, it in enumerate(items):
             if isinstance(it, ForceProblem):
                 check_problem(i, it)
-        _fast_path(items, gs, max_iter, status, objective, iterations, forces)
-    redo = method == "realtime"
-    name = "socp" if redo else method
-    for i in np.nonzero(status == "")[0].tolist():
-        p = items[i] if isinstance(items[i], ForceProblem) else ForceProblem(items[i])
-        sol = get_solver(p, name).solve(gs[i])
-        fallback[i] = redo or bool(sol.info.get("fallback", False))
-        status[i] = sol.status
-        objective[i] = sol.objective if sol.found else np.nan
-        iterations[i] = sol.iterations
-        forces[i] = sol.lam.copy() if sol.found else np.full(p.n_vars, np.nan)
-    return BatchResult(status.astype(str), objective, forces, iterations, fallback, items, gs)
+        _fast_path(items, gs, max_iter, out)
+    else:
+        out.one_by_one(items, range(n), gs, method, redo=False)
+    return BatchResult(
+        out.status.astype(str), out.objective, out.forces, out.iterations, out.fallback, items, gs
+    )
+
+
+class _Answers:
+    """The per-member answers being filled in (status "" = not answered yet)."""
+
+    def __init__(self, n: int):
+        self.status = np.full(n, "", dtype=object)
+        self.objective = np.full(n, np.nan)
+        self.iterations = np.zeros(n, dtype=np.int64)
+        self.fallback = np.zeros(n, dtype=bool)
+        self.forces: list[np.ndarray] = [None] * n  # type: ignore[list-item]
+
+    def one_by_one(self, items, indices, gs, method: str, redo: bool) -> None:
+        """Solve the listed members with ``method`` (redo: the realtime fast path failed)."""
+        from ..solvers import get_solver
+
+        for i in indices:
+            p = items[i] if isinstance(items[i], ForceProblem) else ForceProblem(items[i])
+            sol = get_solver(p, method).solve(gs[i])
+            self.fallback[i] = redo or bool(sol.info.get("fallback", False))
+            self.status[i] = sol.status
+            self.objective[i] = sol.objective if sol.found else np.nan
+            self.iterations[i] = sol.iterations
+            self.forces[i] = sol.lam.copy() if sol.found else np.full(p.n_vars, np.nan)
 
 
 def _start_chunks(n: int, args: tuple, workers: int) -> list[Future]:
@@ -180,11 +194,11 @@ def _pool(workers: int) -> ThreadPoolExecutor:
     return _POOL[1]
 
 
-def _fast_path(items, gs, max_iter, status, objective, iterations, forces) -> None:
-    """The compiled set-up and solve of every member ("" status where the fast path failed).
+def _fast_path(items, gs, max_iter, out: _Answers) -> None:
+    """The compiled set-up and solve of every member; socp for those it leaves open.
 
     Blocks of _BLOCK members: block b + 1 is packed (Python) while block b solves (compiled,
-    on the pool), so the serial packing overlaps the parallel solve.
+    on the pool), and the socp fallbacks of a finished block run while later blocks solve.
     """
     n = len(items)
     codes = np.zeros(n, dtype=np.int64)
@@ -196,16 +210,18 @@ def _fast_path(items, gs, max_iter, status, objective, iterations, forces) -> No
             hi = min(lo + _BLOCK, n)
             pk = pack(items[lo:hi])
             lams = np.full(pk.vstart[-1], np.nan)
-            out = (lams, codes[lo:hi], its[lo:hi], objs[lo:hi])
+            res = (lams, codes[lo:hi], its[lo:hi], objs[lo:hi])
             args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs[lo:hi],
-                    tols, int(max_iter), pk.sizes, *out)  # fmt: skip
+                    tols, int(max_iter), pk.sizes, *res)  # fmt: skip
             blocks.append((lo, hi, pk.vstart.tolist(), lams, _start_chunks(hi - lo, args, workers)))
         for lo, hi, vstart, lams, futures in blocks:
             for f in futures:
                 f.result()
-            forces[lo:hi] = [lams[a:b] for a, b in pairwise(vstart)]  # views of one array
-    final = codes >= 0  # SETUP_FAILED (-1): the socp fallback decides
-    status[final] = _STATUS[codes[final]]
-    iterations[:] = its
-    ok = codes == K.OPTIMAL
-    objective[ok] = objs[ok]
+            out.forces[lo:hi] = [lams[a:b] for a, b in pairwise(vstart)]  # views of one array
+            c = codes[lo:hi]
+            final = np.isin(c, _FINAL)  # the rest (SETUP_FAILED, undecided, ...): socp
+            out.status[lo:hi][final] = _STATUS[c[final]]
+            out.iterations[lo:hi] = its[lo:hi]
+            ok = c == K.OPTIMAL
+            out.objective[lo:hi][ok] = objs[lo:hi][ok]
+            out.one_by_one(items, (lo + np.nonzero(~final)[0]).tolist(), gs, "socp", redo=True)
