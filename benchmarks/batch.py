@@ -24,6 +24,9 @@ import numpy as np
 
 import graspforce as gf
 from graspforce.contact import fibonacci_sphere
+from graspforce.realtime.batch_pack import pack
+from graspforce.realtime.batch_setup import _SMALL, _setup, solve_chunk
+from graspforce.realtime.solver import kernel_tolerances
 
 
 def grasps(n: int, nc: int, model: str, seed: int) -> list[gf.Grasp]:
@@ -48,24 +51,34 @@ def grasps(n: int, nc: int, model: str, seed: int) -> list[gf.Grasp]:
     return out
 
 
+@numba.njit(cache=True)
+def _setup_only(n, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, sizes):
+    """batch_setup._setup of every member (buffers filled, nothing solved)."""
+    cf, wf = np.empty(sizes[0]), np.empty(sizes[1])
+    wi, ci = np.empty(sizes[2], dtype=np.int64), np.empty(sizes[3], dtype=np.int64)
+    scratch = np.empty(19 * sizes[4] + _SMALL)
+    for i in range(n):
+        _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch,
+               sizes[4])  # fmt: skip
+
+
 def profile(gr: list[gf.Grasp], gs: np.ndarray) -> str:
     """Thread CPU us per grasp of the three parts, in this thread: packing the Grasp objects
-    (Python), the compiled set-up alone (Newton iterations 0) and set-up + solve."""
-    from graspforce.realtime.batch_pack import pack
-    from graspforce.realtime.batch_setup import solve_chunk
-    from graspforce.realtime.solver import kernel_tolerances
-
-    n, out = len(gr), []
+    (Python), the compiled set-up alone and set-up + solve (solve_chunk)."""
+    n, tols, out = len(gr), kernel_tolerances(), []
     t0 = time.thread_time()
     pk = pack(gr)
     out.append(time.thread_time() - t0)
-    for maxit in (0, 60):
-        lams = np.full(pk.vstart[-1], np.nan)
-        res = (np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n))
-        t0 = time.thread_time()
-        solve_chunk(0, n, pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs,
-                    kernel_tolerances(), maxit, pk.sizes, lams, *res)  # fmt: skip
-        out.append(time.thread_time() - t0)
+    data = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab)
+    _setup_only(1, *data, tols, pk.sizes)  # compile (or load) first
+    t0 = time.thread_time()
+    _setup_only(n, *data, tols, pk.sizes)
+    out.append(time.thread_time() - t0)
+    lams = np.full(pk.vstart[-1], np.nan)
+    res = (np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n))
+    t0 = time.thread_time()
+    solve_chunk(0, n, *data, gs, tols, 60, pk.sizes, lams, *res)
+    out.append(time.thread_time() - t0)
     pack_t, setup_t, both_t = (1e6 * t / n for t in out)
     return (
         f"profile (thread CPU us/grasp, one thread): pack {pack_t:.1f}, compiled set-up "
