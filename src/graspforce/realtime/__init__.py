@@ -9,9 +9,22 @@
 
 from __future__ import annotations
 
-from .batch import BatchResult, solve_many
-from .solver import RealtimeSolver
-from .track import TrackResult, carried_object_loads, track
+import os as _os
+
+from .cache import depends_on as _depends_on
+
+# before any compiled module is imported: their numba caches follow the files they link
+_here = _os.path.dirname(__file__)
+_depends_on(_os.path.join(_here, "kernel.py"), _os.path.join(_here, "cones.py"))
+_depends_on(
+    _os.path.join(_here, "batch_setup.py"),
+    _os.path.join(_here, "kernel.py"),
+    _os.path.join(_here, "cones.py"),
+)
+
+from .batch import BatchResult, solve_many  # noqa: E402
+from .solver import RealtimeSolver  # noqa: E402
+from .track import TrackResult, carried_object_loads, track  # noqa: E402
 
 __all__ = [
     "BatchResult",
