@@ -1,7 +1,8 @@
 """Seeded random grasps for the method tests and benchmarks (test helper, not library code).
 
 Contacts lie on a sphere of radius ``radius`` [m] about the origin with inward normals
-(n_i = -p_i / |p_i|), friction mu_i uniform in [0.5, 1.5], mu_t = 5 mm for soft contacts.
+(n_i = -p_i / |p_i|), friction mu_i uniform in [0.5, 1.5], mu_t = ``torsion`` (5 mm) for soft
+contacts.
 The load is g = -G lambda_0 for a random lambda_0 strictly inside the cones, so it is in
 range(G) and feasible without torque limits.  With ``binding=True`` a random Jacobian
 (m, k) [m] is attached and, on a third of the joints, a one-sided limit 80 % of the way from
@@ -25,14 +26,16 @@ class RandomGrasp:
     limited_joints: list[int]
 
 
-def random_contacts(rng: np.random.Generator, n: int, model: str, radius: float = 0.03):
+def random_contacts(
+    rng: np.random.Generator, n: int, model: str, radius: float = 0.03, torsion: float = 0.005
+):
     contacts = []
     for _ in range(n):
         u = rng.normal(size=3)
         u /= np.linalg.norm(u)
         mu = rng.uniform(0.5, 1.5)
-        torsion = 0.005 if model == "soft" else None
-        contacts.append(gf.Contact(radius * u, -u, mu, model=model, torsion=torsion))
+        mu_t = torsion if model == "soft" else None
+        contacts.append(gf.Contact(radius * u, -u, mu, model=model, torsion=mu_t))
     return contacts
 
 
@@ -54,11 +57,17 @@ def inside_force(rng: np.random.Generator, problem: gf.ForceProblem, scale: floa
 
 
 def random_grasp(
-    seed: int, n: int, model: str = "hard", binding: bool = False, joints: int | None = None
+    seed: int,
+    n: int,
+    model: str = "hard",
+    binding: bool = False,
+    joints: int | None = None,
+    torsion: float = 0.005,
 ) -> RandomGrasp:
-    """A feasible random problem and load; see the module docstring."""
+    """A feasible random problem and load; see the module docstring (``torsion``: mu_t [m]
+    of the soft contacts)."""
     rng = np.random.default_rng(seed)
-    grasp = gf.Grasp(random_contacts(rng, n, model))
+    grasp = gf.Grasp(random_contacts(rng, n, model, torsion=torsion))
     base = gf.ForceProblem(grasp)
     lam0 = inside_force(rng, base)
     g = -base.G @ lam0

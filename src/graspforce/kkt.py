@@ -1,9 +1,10 @@
 """The KKT arithmetic behind :class:`graspforce.solution.Certificate` (internal helpers).
 
 Scale, primal violations of the exact constraints, dual cones, the Lagrangian's multipliers
-and complementarity gap, the binding/released/sliding sets, and the recovery of multipliers
-from a primal answer's active set.  Conventions (the Lagrangian, the scale s, the
-tolerances) are in :mod:`graspforce.solution`'s docstring; this module only computes.
+and complementarity gap, the binding/released/sliding sets (the recovery of multipliers from
+a primal answer's active set is :mod:`graspforce.multipliers`).  Conventions (the
+Lagrangian, the scale s, the tolerances) are in :mod:`graspforce.solution`'s docstring; this
+module only computes.
 """
 
 from __future__ import annotations
@@ -12,8 +13,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse import linalg as splinalg
 
 from .checks import check_vector
 from .errors import InputError
@@ -226,83 +225,6 @@ def _sets(problem, lam, s, margins, tol) -> tuple[np.ndarray, np.ndarray, np.nda
     released = lam[p.normal_index] <= p.min_normal + tol * s
     sliding = (np.asarray(margins) <= tol * s) & ~released
     return _index(binding), _index(released), _index(sliding)
-
-
-def _active_columns(problem: ForceProblem, lam: np.ndarray, s: float, t: float):
-    """Columns of the stationarity system for the active set of lambda, and a function that
-    maps the least-squares solution to from_multipliers' keyword arguments."""
-    p = problem
-    cols: list[Any] = [sparse.csr_matrix(p.G.T)]
-    k, nc, ni = p.n_joints, p.n_contacts, p.normal_index
-    joints = np.zeros(0, dtype=int)
-    if p.jacobian is not None:
-        joints = np.asarray(_sets(p, lam, s, np.zeros(nc), t)[0], dtype=int)
-        cols.append(sparse.csr_matrix(p.jacobian[:, joints]))
-    ln = lam[ni]
-    fmin = np.flatnonzero((p.min_normal > 0) & (ln <= p.min_normal + t * s))
-    fmax_arr = _max_normal(p)
-    fmax = np.zeros(0, dtype=int)
-    if fmax_arr is not None:
-        fmax = np.flatnonzero(np.isfinite(fmax_arr) & (ln >= fmax_arr - t * s))
-    cols.append(_unit_columns(p.n_vars, ni[fmin], -1.0))
-    cols.append(_unit_columns(p.n_vars, ni[fmax], 1.0))
-    cone_cols, n_cone = _cone_columns(p, lam, s, t)
-    cols.append(cone_cols)
-    sizes = [6, joints.size, fmin.size, fmax.size, n_cone]
-    cuts = np.cumsum(sizes)
-
-    def unpack(u: np.ndarray) -> dict[str, np.ndarray]:
-        y, tj, vf, vx = np.split(u, cuts[:4])[:4]
-        tau = p.jacobian.T @ lam if p.jacobian is not None else np.zeros(0)
-        up = np.zeros(k)
-        lo = np.zeros(k)
-        if joints.size:
-            at_upper = np.abs(tau[joints] - p.torque_upper[joints]) <= np.abs(
-                tau[joints] - p.torque_lower[joints]
-            )
-            up[joints] = np.where(at_upper, tj, 0.0)
-            lo[joints] = np.where(at_upper, 0.0, -tj)
-        nu_min, nu_max = np.zeros(nc), np.zeros(nc)
-        nu_min[fmin], nu_max[fmax] = vf, vx
-        return {"y": y, "nu_lower": lo, "nu_upper": up, "nu_min": nu_min, "nu_max": nu_max}
-
-    return sparse.hstack(cols, format="csc"), unpack
-
-
-def _unit_columns(m: int, rows: np.ndarray, sign: float) -> sparse.csc_matrix:
-    n = rows.size
-    return sparse.csc_matrix((np.full(n, sign), (rows, np.arange(n))), shape=(m, n))
-
-
-def _cone_columns(p: ForceProblem, lam: np.ndarray, s: float, t: float):
-    """-z's columns: -D_i (u_0, -u_1:)/|.| for boundary contacts, -I_i at the apex."""
-    d = p.cone_scaling
-    margins = p.cone_margins(lam)
-    rows, colidx, vals = [], [], []
-    n = 0
-    for i in range(p.n_contacts):
-        a, b = p.offsets[i], p.offsets[i + 1]
-        if np.abs(lam[a:b]).max() <= t * s:  # apex: any z_i in K_i*
-            rows += list(range(a, b))
-            colidx += list(range(n, n + b - a))
-            vals += [-1.0] * (b - a)
-            n += b - a
-        elif margins[i] <= t * s:  # boundary: z_i along the complementary ray
-            u = d[a:b] * lam[a:b]
-            ray = d[a:b] * np.concatenate([[u[0]], -u[1:]])
-            rows += list(range(a, b))
-            colidx += [n] * (b - a)
-            vals += list(-ray / np.linalg.norm(ray))
-            n += 1
-    A = sparse.csc_matrix((vals, (rows, colidx)), shape=(p.n_vars, n))
-    return A, n
-
-
-def _least_squares(A: sparse.csc_matrix, rhs: np.ndarray) -> np.ndarray:
-    """min ||A u - rhs||: dense (exact) for moderate sizes, LSQR beyond."""
-    if A.shape[0] * A.shape[1] <= 4_000_000:
-        return np.linalg.lstsq(A.toarray(), rhs, rcond=None)[0]
-    return splinalg.lsqr(A, rhs, atol=1e-14, btol=1e-14, iter_lim=10 * A.shape[1])[0]
 
 
 def _ray_constant(p: ForceProblem, m: _Multipliers) -> float:

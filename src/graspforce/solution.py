@@ -45,10 +45,8 @@ from .checks import check_vector
 from .errors import InputError
 from .kkt import (
     QUADRATIC,
-    _active_columns,
     _checked,
     _gap,
-    _least_squares,
     _Multipliers,
     _objective,
     _primal_relative,
@@ -60,6 +58,7 @@ from .kkt import (
     primal_violations,
     relative,
 )
+from .multipliers import recover
 
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
@@ -191,11 +190,18 @@ class Certificate:
         g, lam = _checked(problem, wrench, forces, objective)
         s = force_scale(problem, g, lam)
         _, grad = _objective(problem, lam, objective)
-        cols, unpack = _active_columns(problem, lam, s, tol["set"])
-        sol = _least_squares(cols, -grad)
-        return cls.from_multipliers(
-            problem, g, lam, objective=objective, tolerances=tolerances, **unpack(sol)
-        )
+        best, worst = None, np.inf
+        for mult in recover(problem, lam, grad, s, tol["set"]):
+            cert = cls.from_multipliers(
+                problem, g, lam, objective=objective, tolerances=tolerances, **mult
+            )
+            if cert.holds:
+                return cert
+            ratio = max(cert.primal_residual / tol["primal"], cert.dual_residual / tol["dual"],
+                        cert.duality_gap / tol["gap"])  # fmt: skip
+            if best is None or ratio < worst:
+                best, worst = cert, ratio
+        return best
 
     @classmethod
     def from_ray(

@@ -1,0 +1,189 @@
+"""Multipliers of a primal answer from its active set (behind :meth:`Certificate.from_primal`).
+
+Stationarity of the Lagrangian of :mod:`graspforce.solution` at lambda reads, per contact i,
+
+    z_i = h_i - e_n nu_f,i + e_n nu_x,i,    h = grad f + G^T y + J (nu_U - nu_L),
+    z_i in K_i*,  z_i^T lambda_i = 0.
+
+K_i* = D_i SOC (D = ``cone_scaling``), so in the cone-scaled coordinates w_i = D_i^-1 z_i the
+dual cone is the unit SOC and complementarity fixes w_i's direction by lambda_i's place in
+its cone (v = D_i lambda_i):
+
+    interior          w_i = 0
+    boundary          w_i = alpha_i vhat_i,  vhat_i = (v_0, -v_1:) / ||v||,  alpha_i >= 0
+    apex (lambda_i=0) w_i anywhere in the SOC: the block's rows say nothing
+
+and an active normal-force limit (l_n at f_min or f_max) adds the free direction e_n.  Each
+contact's free directions are projected out of its rows (apex rows dropped), which eliminates
+alpha and nu_f / nu_x exactly: what remains is ONE least-squares problem in (y, nu of the
+binding joints) only, m x (6 + binding joints), dense, columns scaled to unit norm, solved
+by LAPACK's SVD least squares.  nu_f / nu_x then follow per contact in closed form (a 1 x 1
+or 2 x 2 normal equation).  The rows are those of w, not z: they weigh each component as the
+dual-cone test of the certificate does (a soft contact's torsion row of z is 1/mu_t ~ 100 to
+1000 times the others; fitted in z with unit weights, as before, the least-squares residual
+of a primal accurate to 1e-10 landed on the force rows at 1e-6 .. 1e-4 of the scale).
+
+A joint multiplier must be >= 0.  If the plain solve gives a negative one beyond noise (the
+binding joints' columns are dependent, so the multipliers are not unique and the minimum-norm
+one need not be the feasible one), the same projected problem is solved again with
+nu >= 0 (bounded-variable least squares) and the better of the two is kept.
+
+Nothing here decides optimality: :meth:`Certificate.from_multipliers` judges the multipliers
+like any other (a wrong set or sign shows as a residual).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .problem import ForceProblem
+
+__all__ = ["OMEGA", "recover"]
+
+#: weight of each sliding contact's complementarity row (module docstring)
+OMEGA = 1e4
+
+
+def _contact_states(p: ForceProblem, lam: np.ndarray, band: float):
+    """(apex, boundary, limit sign) per contact: sign -1 at f_min, +1 at f_max, 0 neither."""
+    starts = p.offsets[:-1]
+    apex = np.maximum.reduceat(np.abs(lam), starts) <= band
+    boundary = (p.cone_margins(lam) <= band) & ~apex
+    ln = lam[p.normal_index]
+    sign = np.where((p.min_normal > 0) & (ln <= p.min_normal + band), -1.0, 0.0)
+    fmax = getattr(p, "max_normal", None)
+    if fmax is not None:
+        at_max = np.isfinite(fmax) & (ln >= fmax - band)
+        # one side per contact: the nearer limit (f_min = f_max is an equality, either does)
+        nearer_max = ~(sign < 0) | (np.abs(fmax - ln) < np.abs(ln - p.min_normal))
+        sign = np.where(at_max & nearer_max, 1.0, sign)
+    return apex, boundary, sign
+
+
+def _binding_joints(p: ForceProblem, lam: np.ndarray, s: float, t: float):
+    """(joint indices, column sign): +1 at the upper limit, -1 at the lower (nearer one)."""
+    if p.jacobian is None:
+        return np.zeros(0, dtype=int), np.zeros(0)
+    tau, band = p.jacobian.T @ lam, t * s * p.joint_scale
+    with np.errstate(invalid="ignore"):
+        d_up, d_lo = np.abs(tau - p.torque_upper), np.abs(tau - p.torque_lower)
+        on = (d_up <= band) | (d_lo <= band)
+    joints = np.flatnonzero(on)
+    return joints, np.where(d_up[joints] <= d_lo[joints], 1.0, -1.0)
+
+
+def _directions(p: ForceProblem, lam: np.ndarray, boundary: np.ndarray, sign: np.ndarray):
+    """Per-row unit directions (m,) of each boundary contact's block, in w coordinates:
+    ``ray`` the complementary ray vhat = (v_0, -v_1:)/||v|| (its part orthogonal to e_n where a
+    normal limit is active too) and ``normal`` the complementarity plane's normal v/||v||
+    orthogonalised against vhat (0 where a normal limit is active: then e_n and vhat span
+    it); 0 for other contacts.  And the owner of each row."""
+    owner = np.repeat(np.arange(p.n_contacts), p.sizes)
+    ni, starts = p.normal_index, p.offsets[:-1]
+    v = p.cone_scaling * lam * boundary[owner]
+    limit = (sign != 0)[owner]
+
+    def unit(x: np.ndarray) -> np.ndarray:
+        norm = np.sqrt(np.add.reduceat(x * x, starts))
+        return x / np.where(norm > 0, norm, 1.0)[owner]
+
+    ray = -v
+    ray[ni] = np.where(sign != 0, 0.0, v[ni])
+    ray = unit(ray)
+    normal = unit(np.where(limit, 0.0, v))
+    normal = unit(normal - ray * np.add.reduceat(normal * ray, starts)[owner])
+    return ray, normal, owner
+
+
+def _project(M: np.ndarray, r: np.ndarray, p: ForceProblem, owner: np.ndarray, by=1.0):
+    """Each contact block's rows plus (by - 1) times their component along the block's unit
+    r (in place): by = 0 removes that component, by = omega weighs it omega times."""
+    dots = np.add.reduceat(r[:, None] * M, p.offsets[:-1], axis=0)
+    M += (by - 1.0) * r[:, None] * dots[owner]
+    return M
+
+
+def _solve(M: np.ndarray, b: np.ndarray, lower: np.ndarray | None = None) -> np.ndarray:
+    """argmin ||M u - b|| (columns scaled to unit norm first); with ``lower``, u >= lower."""
+    if not M.shape[1]:
+        return np.zeros(0)
+    c = np.sqrt(np.einsum("ij,ij->j", M, M))
+    c = np.where(c > 0, c, 1.0)
+    Ms = M / c
+    if lower is None:
+        return np.linalg.lstsq(Ms, b, rcond=None)[0] / c
+    from scipy.optimize import lsq_linear  # only on the rare degenerate path
+
+    res = lsq_linear(Ms, b, bounds=(lower * c, np.inf), method="bvls", tol=1e-14)
+    return res.x / c
+
+
+def _normal_limits(p, lam, h, boundary, sign, apex) -> tuple[np.ndarray, np.ndarray]:
+    """nu_f, nu_x (n_c,) from the stationary h (m,).  With w_i = D_i^-1 h_i + sign beta e_n
+    (beta = nu / d_n): inside the cone w_i = 0 on the normal row, beta = -sign (D^-1 h)_n; on
+    its boundary w_i on the complementarity plane w_i . v_i = 0, beta = -sign (D^-1 h_i . v_i)
+    / v_n; 0 at the apex (not determined)."""
+    ni, d = p.normal_index, p.cone_scaling
+    hw = h / d
+    beta = -sign * hw[ni]
+    if np.any(boundary & (sign != 0)):
+        v = d * lam
+        vn = np.where(v[ni] > 0, v[ni], 1.0)
+        beta = np.where(boundary, -sign * np.add.reduceat(hw * v, p.offsets[:-1]) / vn, beta)
+    nu = np.where(apex | (sign == 0), 0.0, beta * d[ni])  # back to z's units
+    return np.where(sign < 0, nu, 0.0), np.where(sign > 0, nu, 0.0)
+
+
+def _system(p: ForceProblem, lam, grad, s, t, tangent_weight):
+    """The weighted, projected least-squares system (M, b) in (y, nu of the binding joints),
+    and what is needed to unpack its solution (module docstring)."""
+    apex, boundary, sign = _contact_states(p, lam, t * s)
+    joints, jsign = _binding_joints(p, lam, s, t)
+    ray, normal, owner = _directions(p, lam, boundary, sign)
+    d = p.cone_scaling
+    cols = [p.G.T, p.jacobian[:, joints] * jsign] if joints.size else [p.G.T]
+    B = np.column_stack([*cols, -grad]) / d[:, None]  # [M | b] in w coordinates
+    # free rows: the apex blocks, and the normal row where a normal limit is active
+    drop = apex[owner]
+    drop[p.normal_index[sign != 0]] = True
+    B[drop] = 0.0
+    if boundary.any():
+        _project(B, ray, p, owner, 0.0)
+        _project(B, normal, p, owner, OMEGA / tangent_weight)
+    B *= np.where(boundary[owner], tangent_weight, OMEGA)[:, None]
+    return B[:, :-1], B[:, -1], (apex, boundary, sign, joints, jsign)
+
+
+def _unpack(p: ForceProblem, lam, grad, u, states) -> dict[str, np.ndarray]:
+    apex, boundary, sign, joints, jsign = states
+    y, nu_j = u[:6], u[6:]
+    nu_up, nu_lo = np.zeros(p.n_joints), np.zeros(p.n_joints)
+    nu_up[joints[jsign > 0]] = nu_j[jsign > 0]
+    nu_lo[joints[jsign < 0]] = nu_j[jsign < 0]
+    h = grad + p.G.T @ y
+    if joints.size:
+        h = h + p.jacobian[:, joints] @ (jsign * nu_j)
+    nu_min, nu_max = _normal_limits(p, lam, h, boundary, sign, apex)
+    return {"y": y, "nu_lower": nu_lo, "nu_upper": nu_up, "nu_min": nu_min, "nu_max": nu_max}
+
+
+def recover(
+    problem: ForceProblem, lam: np.ndarray, grad: np.ndarray, s: float, t: float
+) -> Iterator[dict[str, np.ndarray]]:
+    """Candidate multipliers (from_multipliers' keyword arguments y, nu_lower, nu_upper,
+    nu_min, nu_max) for the primal answer ``lam`` (m,) with objective gradient ``grad``
+    (m,), scale s [N] and relative set tolerance t, best guess first (module docstring):
+    boundary rows weighted 1 then OMEGA, each solved plainly and, when that gives a
+    negative joint multiplier, again with nu >= 0.  The caller keeps the first that holds."""
+    p = problem
+    for weight in (1.0, OMEGA):
+        M, b, states = _system(p, lam, grad, s, t, weight)
+        u = _solve(M, b)
+        yield _unpack(p, lam, grad, u, states)
+        if np.any(u[6:] < 0):
+            lower = np.concatenate([np.full(6, -np.inf), np.zeros(u.size - 6)])
+            yield _unpack(p, lam, grad, _solve(M, b, lower), states)
