@@ -42,10 +42,12 @@ import numpy as np
 if TYPE_CHECKING:
     from .problem import ForceProblem
 
-__all__ = ["OMEGA", "recover"]
+__all__ = ["OMEGA", "THRESHOLDS", "recover"]
 
 #: weight of each sliding contact's complementarity row (module docstring)
 OMEGA = 1e4
+#: activity thresholds tried in turn, in units of the set tolerance t (module docstring)
+THRESHOLDS = (1.0, 10.0, 100.0, 1000.0)
 
 
 def _contact_states(p: ForceProblem, lam: np.ndarray, band: float):
@@ -177,13 +179,15 @@ def recover(
     """Candidate multipliers (from_multipliers' keyword arguments y, nu_lower, nu_upper,
     nu_min, nu_max) for the primal answer ``lam`` (m,) with objective gradient ``grad``
     (m,), scale s [N] and relative set tolerance t, best guess first (module docstring):
-    boundary rows weighted 1 then OMEGA, each solved plainly and, when that gives a
-    negative joint multiplier, again with nu >= 0.  The caller keeps the first that holds."""
+    activity thresholds t, 10 t, 100 t, 1000 t in turn and, for each, boundary rows weighted
+    1 then OMEGA, each solved plainly and, when that gives a negative joint multiplier,
+    again with nu >= 0.  The caller keeps the first that holds."""
     p = problem
-    for weight in (1.0, OMEGA):
-        M, b, states = _system(p, lam, grad, s, t, weight)
-        u = _solve(M, b)
-        yield _unpack(p, lam, grad, u, states)
-        if np.any(u[6:] < 0):
-            lower = np.concatenate([np.full(6, -np.inf), np.zeros(u.size - 6)])
-            yield _unpack(p, lam, grad, _solve(M, b, lower), states)
+    for thr in THRESHOLDS:
+        for weight in (1.0, OMEGA):
+            M, b, states = _system(p, lam, grad, s, thr * t, weight)
+            u = _solve(M, b)
+            yield _unpack(p, lam, grad, u, states)
+            if np.any(u[6:] < 0):
+                lower = np.concatenate([np.full(6, -np.inf), np.zeros(u.size - 6)])
+                yield _unpack(p, lam, grad, _solve(M, b, lower), states)
