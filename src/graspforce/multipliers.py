@@ -6,30 +6,38 @@ Stationarity of the Lagrangian of :mod:`graspforce.solution` at lambda reads, pe
     z_i in K_i*,  z_i^T lambda_i = 0.
 
 K_i* = D_i SOC (D = ``cone_scaling``), so in the cone-scaled coordinates w_i = D_i^-1 z_i the
-dual cone is the unit SOC and complementarity fixes w_i's direction by lambda_i's place in
-its cone (v = D_i lambda_i):
+dual cone is the unit SOC, and the dual-cone test of the certificate measures w.  Where
+lambda_i sits in its cone (v = D_i lambda_i) fixes w_i by complementarity:
 
-    interior          w_i = 0
+    interior          w_i = 0                                        (n_i rows)
     boundary          w_i = alpha_i vhat_i,  vhat_i = (v_0, -v_1:) / ||v||,  alpha_i >= 0
-    apex (lambda_i=0) w_i anywhere in the SOC: the block's rows say nothing
+    apex (lambda_i=0) w_i anywhere in the SOC: the block's rows say nothing (dropped)
 
-and an active normal-force limit (l_n at f_min or f_max) adds the free direction e_n.  Each
-contact's free directions are projected out of its rows (apex rows dropped), which eliminates
-alpha and nu_f / nu_x exactly: what remains is ONE least-squares problem in (y, nu of the
-binding joints) only, m x (6 + binding joints), dense, columns scaled to unit norm, solved
-by LAPACK's SVD least squares.  nu_f / nu_x then follow per contact in closed form (a 1 x 1
-or 2 x 2 normal equation).  The rows are those of w, not z: they weigh each component as the
-dual-cone test of the certificate does (a soft contact's torsion row of z is 1/mu_t ~ 100 to
-1000 times the others; fitted in z with unit weights, as before, the least-squares residual
-of a primal accurate to 1e-10 landed on the force rows at 1e-6 .. 1e-4 of the scale).
+and an active normal-force limit (l_n at f_min or f_max) adds the free direction e_n.  The
+free directions (vhat, e_n) are projected out of each block's rows, which eliminates alpha
+and nu_f / nu_x exactly: what remains is ONE dense least-squares problem in y and the
+binding joints' nu only, m x (6 + binding joints), columns scaled to unit norm (LAPACK's SVD
+least squares); nu_f / nu_x then follow per contact in closed form.
 
-A joint multiplier must be >= 0.  If the plain solve gives a negative one beyond noise (the
-binding joints' columns are dependent, so the multipliers are not unique and the minimum-norm
-one need not be the feasible one), the same projected problem is solved again with
-nu >= 0 (bounded-variable least squares) and the better of the two is kept.
+Weights.  A primal answer from an interior-point solver is accurate in objective (gap ~1e-10)
+but only to ~sqrt(gap) ~ 1e-5 s along the active faces, so the rows cannot all be met.  What
+the residual costs differs by row: on a boundary block, a residual along the plane normal
+v_i (the complementarity row w_i . v_i = 0) moves w_i out of the SOC (or costs gap) to
+first order, one along the dual cone's boundary (the other n_i - 2 rows) only to second
+order (the plane touches the SOC along vhat); an interior block's residual is first order.
+So the first-order rows are weighted OMEGA = 1e4 over the boundary rows.  (Unit weights in
+z, as before: the residual of such a primal landed on first-order rows at 1e-6 .. 1e-4 of
+the scale, worst for soft contacts, whose torsion row of z is 1/mu_t ~ 100-1000 times the
+others, and ``holds`` failed on 30-80 % of socp's answers; benchmarks/certificate.py.)
 
-Nothing here decides optimality: :meth:`Certificate.from_multipliers` judges the multipliers
-like any other (a wrong set or sign shows as a residual).
+Candidates.  The active set is read with thresholds t, 10 t, 100 t, 1000 t in turn (a
+socp answer may sit 6e-6 s from a torque limit whose multiplier is not zero), each with the
+weights above and then uniform; when a solve gives a negative joint multiplier (dependent
+binding joints: the multipliers are not unique and the minimum-norm ones need not be
+feasible) it is solved again with nu >= 0 (bounded-variable least squares).  The caller
+keeps the first candidate whose certificate holds: nothing here decides optimality,
+:meth:`Certificate.from_multipliers` judges every candidate (a wrong set or sign shows as a
+residual).
 """
 
 from __future__ import annotations

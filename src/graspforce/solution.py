@@ -177,13 +177,15 @@ class Certificate:
     ) -> Certificate:
         """The certificate of ``forces`` with multipliers recovered from the primal alone.
 
-        For a method without duals (``nonlinear``): the active set is read off lambda with
-        the ``set`` tolerance (torque rows and normal limits within t s of their bound,
-        contacts on their cone boundary, contacts at the apex), and the stationarity
-        equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z is solved in the least
-        squares sense for y, the active multipliers and the cone duals z allowed by
-        complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0, -u_1:) on its
-        boundary at u = D_i lambda_i, free at the apex).  The result is judged by
+        For a method without duals (``nonlinear``, ``rnn``, ``learned``, ``barrier``,
+        ``solve_batch``): the active set is read off lambda (torque rows and normal limits
+        near their bound, contacts on their cone boundary, contacts at the apex) and the
+        stationarity equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z
+        restricted by complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0,
+        -u_1:) on its boundary at u = D_i lambda_i, free at the apex), is solved by weighted
+        least squares in the cone-scaled coordinates D^-1 z (:mod:`graspforce.multipliers`).
+        A few readings of the active set are tried in turn and the first certificate that
+        holds is returned (else the one nearest to holding).  Each is judged by
         :meth:`from_multipliers` like any other: a wrong set or sign shows as a residual.
         """
         tol = {**TOLERANCES, **(tolerances or {})}
