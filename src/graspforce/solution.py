@@ -177,8 +177,8 @@ class Certificate:
     ) -> Certificate:
         """The certificate of ``forces`` with multipliers recovered from the primal alone.
 
-        For a method without duals (``nonlinear``, ``rnn``, ``learned``, ``barrier``,
-        ``solve_batch``): the active set is read off lambda (torque rows and normal limits
+        For a method without duals (``nonlinear``, ``rnn``, ``LearnedSolver``,
+        ``solve_batch`` members): the active set is read off lambda (torque rows and normal limits
         near their bound, contacts on their cone boundary, contacts at the apex) and the
         stationarity equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z
         restricted by complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0,
