@@ -86,6 +86,7 @@ from ..problem import ForceProblem
 from ..solution import Certificate
 from ._ipm import ConeNLP, interior_point
 from .base import MethodSolver, RawResult
+from .farkas import FarkasRay
 from .registry import register
 
 __all__ = ["MAX_VARIABLES", "NonlinearSolver"]
@@ -215,6 +216,7 @@ class NonlinearSolver(MethodSolver):
         self._LN = self._L @ N
         self._LN0 = self._L @ p.null_space
         self._nlp = ConeNLP(self._B, self._ni, owner, self._Q, self._LN)
+        self._farkas = FarkasRay(p)  # the infeasibility certificate, set up on first use
 
     # ------------------------------------------------------------------ pieces
     def _cone(self, x: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -317,7 +319,7 @@ class NonlinearSolver(MethodSolver):
                     "phase 1: no contact forces meet every constraint "
                     f"(least scaled violation {t:.3g})"
                 )
-                return None, "infeasible", total, info
+                return self._infeasible(g, total, info)
             status = "max_iterations" if res.status == 9 else "numerical_error"
         lam = s * (lam0 + self._N @ gamma)
         if not np.all(np.isfinite(lam)):
@@ -375,8 +377,18 @@ class NonlinearSolver(MethodSolver):
                     "phase 1: no contact forces meet every constraint "
                     f"(least scaled violation >= {res.t - eps:.3g})"
                 )
-                return None, "infeasible", total, info
+                return self._infeasible(g, total, info)
         return None
+
+    def _infeasible(self, g: np.ndarray, iterations: int, info: dict[str, Any]) -> RawResult:
+        """Phase 1 found no feasible point: "infeasible" only with a Farkas ray that holds
+        (Clarabel's, from the conic form: solvers/farkas.py), else "numerical_error"."""
+        status, cert = self._farkas(g)
+        if cert is not None and cert.holds:
+            info["certificate"] = "Farkas ray of the conic form (Clarabel)"
+            return None, "infeasible", iterations, info, cert
+        info["reason"] += f"; but the conic form finds {status!r}: no infeasibility certificate"
+        return None, "numerical_error", iterations, info
 
     def _feasible(self, gm: np.ndarray, x0: np.ndarray, lb: np.ndarray, tol: float = 1e-9) -> bool:
         """Every exact constraint within ``tol`` (scaled units)."""

@@ -1,0 +1,139 @@
+"""``nonlinear``'s infeasible answers carry a Farkas ray (issue 10), checked here from scratch.
+
+A ray (y, nu_U, nu_L, nu_f, nu_x >= 0) proves a load g infeasible when
+z = G^T y + J (nu_U - nu_L) - E^T nu_f + E^T nu_x lies in every contact's dual cone
+(HF: z_n >= mu ||(z_t, z_o)||; SF: z_n >= ||(mu z_t, mu z_o, mu_t z_m)||) and
+b = y^T g - nu_U^T tau_U + nu_L^T tau_L + nu_f^T f_min - nu_x^T f_max > 0: for a feasible
+lambda, 0 <= z^T lambda <= -b.  The test writes those conditions out itself (not through
+Certificate.from_ray) and asks cvxpy whether the load is infeasible.
+"""
+
+from __future__ import annotations
+
+import cvxpy as cp
+import numpy as np
+import pytest
+
+import graspforce as gf
+from _cvxpy_duals import cone_constraints
+from _random_grasps import random_grasp
+
+
+def cvxpy_infeasible(p: gf.ForceProblem, g: np.ndarray) -> bool:
+    lam = cp.Variable(p.n_vars)
+    cons = [p.G @ lam + g == 0, *cone_constraints(p, lam)]
+    if p.jacobian is not None:
+        tau = p.jacobian.T @ lam
+        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
+        if up.any():
+            cons.append(tau[np.flatnonzero(up)] <= p.torque_upper[up])
+        if lo.any():
+            cons.append(tau[np.flatnonzero(lo)] >= p.torque_lower[lo])
+    ln = lam[p.normal_index]
+    if np.any(p.min_normal > 0):
+        cons.append(ln >= p.min_normal)
+    if p.max_normal is not None:
+        fin = np.flatnonzero(np.isfinite(p.max_normal))
+        cons.append(ln[fin] <= p.max_normal[fin])
+    prob = cp.Problem(cp.Minimize(0), cons)
+    prob.solve(solver=cp.CLARABEL)
+    return prob.status == cp.INFEASIBLE
+
+
+def assert_farkas(p: gf.ForceProblem, g: np.ndarray, cert: gf.Certificate) -> None:
+    y = cert.infeasibility_ray
+    assert y is not None and y.shape == (6,)
+    nu_u, nu_l = cert.torque_upper_multipliers, cert.torque_lower_multipliers
+    nu_f, nu_x = cert.normal_lower_multipliers, cert.normal_upper_multipliers
+    for nu in (nu_u, nu_l, nu_f, nu_x):
+        assert np.all(nu >= 0)
+    z = p.G.T @ y
+    b = float(y @ g)
+    if p.jacobian is not None:
+        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
+        assert np.all(nu_u[~up] == 0) and np.all(nu_l[~lo] == 0)
+        z = z + p.jacobian @ (nu_u - nu_l)
+        b += -nu_u[up] @ p.torque_upper[up] + nu_l[lo] @ p.torque_lower[lo]
+    z[p.normal_index] += (nu_x if nu_x.size else 0.0) - (nu_f if nu_f.size else 0.0)
+    if nu_f.size:
+        b += nu_f @ p.min_normal
+    if nu_x.size and p.max_normal is not None:
+        fin = np.isfinite(p.max_normal)
+        assert np.all(nu_x[~fin] == 0)
+        b -= nu_x[fin] @ p.max_normal[fin]
+    worst = 0.0
+    for i in range(p.n_contacts):
+        zi = z[p.offsets[i] : p.offsets[i + 1]]
+        if p.models[i] == "hard":
+            need = p.mu[i] * np.hypot(zi[1], zi[2])
+        else:
+            need = np.linalg.norm([p.mu[i] * zi[1], p.mu[i] * zi[2], p.torsion[i] * zi[3]])
+        worst = max(worst, need - zi[0])
+    s = max(np.abs(g).max(), np.max(p.min_normal, initial=0.0))
+    assert b > 0
+    # z is outside K* by at most `worst`: the ray rules out every lambda up to b / worst
+    assert worst <= 1e-6 * b / s, (worst, b, s)
+
+
+def _tight_torques(seed: int, model: str):
+    rg = random_grasp(seed, 4, model, binding=True)
+    k = rg.problem.n_joints
+    lim = 0.02 * np.ones(k)
+    return rg.problem.with_options(torque_lower=-lim, torque_upper=lim), rg.wrench
+
+
+def _weak_pinch(model: str):
+    """Two antipodal contacts, mu = 0.5, holding 1 N with f_max = 0.8 N each (1 N needs 1 N)."""
+    kw = {"model": model, "torsion": 0.002 if model == "soft" else None}
+    c1 = gf.Contact([0, -0.02, 0], [0, 1, 0], 0.5, **kw)
+    c2 = gf.Contact([0, 0.02, 0], [0, -1, 0], 0.5, **kw)
+    return gf.ForceProblem(gf.Grasp([c1, c2]), max_normal=0.8), np.array([0, 0, -1.0, 0, 0, 0])
+
+
+def _cylinder_sweep(model: str):
+    p = gf.scenarios.paper_grasp("cylinder", model=model).problem
+    socp = gf.get_solver(p, "socp")
+    loads = gf.scenarios.loads("cylinder")[::37]
+    g = next(g for g in loads if socp.solve(g).status == "infeasible")
+    return p, g
+
+
+CASES = {
+    "torque limits, seed 0, hard": lambda: _tight_torques(0, "hard"),
+    "torque limits, seed 1, soft": lambda: _tight_torques(1, "soft"),
+    "torque limits, seed 2, soft": lambda: _tight_torques(2, "soft"),
+    "max normal, hard": lambda: _weak_pinch("hard"),
+    "max normal, soft": lambda: _weak_pinch("soft"),
+    "cylinder sweep, hard": lambda: _cylinder_sweep("hard"),
+}
+
+
+@pytest.mark.parametrize("algorithm", ["interior-point", "slsqp"])
+@pytest.mark.parametrize("case", list(CASES))
+def test_infeasible_answer_carries_a_farkas_ray(case, algorithm):
+    p, g = CASES[case]()
+    assert cvxpy_infeasible(p, g)
+    sol = gf.solve(p, g, method="nonlinear", algorithm=algorithm)
+    assert sol.status == "infeasible", sol.info
+    assert sol.certificate is not None and sol.certificate.holds
+    assert_farkas(p, g, sol.certificate)
+
+
+def test_feasible_load_of_the_same_grasp_is_not_infeasible():
+    """The ray is asked for only on the infeasible path: the same problem with a load it can
+    hold is solved (so the check above is not a constant)."""
+    p, g = _weak_pinch("hard")
+    sol = gf.solve(p, 0.5 * g, method="nonlinear")
+    assert sol.found and sol.certificate.infeasibility_ray is None
+
+
+def test_phase_1_not_confirmed_is_not_called_infeasible(monkeypatch):
+    """When the conic form finds the load feasible after all, nonlinear does not say
+    "infeasible" (no certificate, no claim)."""
+    from graspforce.solvers import nonlinear
+
+    p, g = _weak_pinch("hard")
+    solver = nonlinear.NonlinearSolver(p)
+    monkeypatch.setattr(solver, "_farkas", lambda g: ("optimal", None))
+    sol = solver.solve(g)
+    assert sol.status == "numerical_error" and "no infeasibility certificate" in sol.info["reason"]
