@@ -98,6 +98,12 @@ def _cylinder_sweep(model: str):
     return p, g
 
 
+def _tripod_row_177():
+    """The paper's tripod SF sweep row 177: socp stops at numerical_error there."""
+    p = gf.scenarios.paper_grasp("tripod", model="soft").problem
+    return p, gf.scenarios.loads("tripod")[177]
+
+
 CASES = {
     "torque limits, seed 0, hard": lambda: _tight_torques(0, "hard"),
     "torque limits, seed 1, soft": lambda: _tight_torques(1, "soft"),
@@ -105,6 +111,7 @@ CASES = {
     "max normal, hard": lambda: _weak_pinch("hard"),
     "max normal, soft": lambda: _weak_pinch("soft"),
     "cylinder sweep, hard": lambda: _cylinder_sweep("hard"),
+    "tripod soft row 177": _tripod_row_177,
 }
 
 
@@ -134,6 +141,6 @@ def test_phase_1_not_confirmed_is_not_called_infeasible(monkeypatch):
 
     p, g = _weak_pinch("hard")
     solver = nonlinear.NonlinearSolver(p)
-    monkeypatch.setattr(solver, "_farkas", lambda g: ("optimal", None))
+    monkeypatch.setattr(solver, "_farkas", lambda g: ("feasible", None))
     sol = solver.solve(g)
     assert sol.status == "numerical_error" and "no infeasibility certificate" in sol.info["reason"]

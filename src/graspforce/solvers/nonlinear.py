@@ -383,11 +383,11 @@ class NonlinearSolver(MethodSolver):
     def _infeasible(self, g: np.ndarray, iterations: int, info: dict[str, Any]) -> RawResult:
         """Phase 1 found no feasible point: "infeasible" only with a Farkas ray that holds
         (Clarabel's, from the conic form: solvers/farkas.py), else "numerical_error"."""
-        status, cert = self._farkas(g)
+        verdict, cert = self._farkas(g)
         if cert is not None and cert.holds:
             info["certificate"] = "Farkas ray of the conic form (Clarabel)"
             return None, "infeasible", iterations, info, cert
-        info["reason"] += f"; but the conic form finds {status!r}: no infeasibility certificate"
+        info["reason"] += f"; but the conic form is {verdict}: no infeasibility certificate"
         return None, "numerical_error", iterations, info
 
     def _feasible(self, gm: np.ndarray, x0: np.ndarray, lb: np.ndarray, tol: float = 1e-9) -> bool:
