@@ -98,10 +98,11 @@ def _cylinder_sweep(model: str):
     return p, g
 
 
-def _tripod_row_177():
-    """The paper's tripod SF sweep row 177: socp stops at numerical_error there."""
+def _tripod_row(row: int):
+    """The paper's tripod SF sweep: row 177, where Clarabel stops at NumericalError on the
+    socp program, and row 1279, where it cannot decide the zero-objective one."""
     p = gf.scenarios.paper_grasp("tripod", model="soft").problem
-    return p, gf.scenarios.loads("tripod")[177]
+    return p, gf.scenarios.loads("tripod")[row]
 
 
 CASES = {
@@ -111,7 +112,8 @@ CASES = {
     "max normal, hard": lambda: _weak_pinch("hard"),
     "max normal, soft": lambda: _weak_pinch("soft"),
     "cylinder sweep, hard": lambda: _cylinder_sweep("hard"),
-    "tripod soft row 177": _tripod_row_177,
+    "tripod soft row 177": lambda: _tripod_row(177),
+    "tripod soft row 1279": lambda: _tripod_row(1279),
 }
 
 

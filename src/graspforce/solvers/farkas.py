@@ -10,10 +10,11 @@ proof.  A Farkas ray is: (y, nu >= 0) with
 :meth:`graspforce.Certificate.from_ray`).  The ray is Clarabel's, from the conic form's
 feasibility problem: the rows of :class:`graspforce.conic_form.ConicForm` (exact cones) with
 a zero objective, right-hand side divided by the load scale as in every conic solve; the duals
-of its equilibrium and limit rows are these multipliers.  Set up on first use only, so the
-cost is paid on the infeasible path.  (A zero objective, not socp's: on the paper's tripod SF
-sweep row 177, infeasible by cvxpy and ``lmi``, Clarabel stops at NumericalError on the socp
-and socp_sum programs and proves the feasibility problem infeasible.)
+of its equilibrium and limit rows are these multipliers; when Clarabel cannot decide that
+one, the same rows with socp's objective ||W lambda||^2.  Each is set up on first use only, so
+the cost is paid on the infeasible path.  (Both are needed: on the paper's tripod SF sweep,
+row 177, infeasible by cvxpy and ``lmi``, Clarabel stops at NumericalError on the socp
+program and proves the feasibility problem infeasible; on row 1279 it is the other way round.)
 """
 
 from __future__ import annotations
@@ -35,34 +36,48 @@ _VERDICT = {"optimal": "feasible", "infeasible": "infeasible"}
 
 
 class FarkasRay:
-    """``FarkasRay(problem)(g) -> (verdict, certificate)``: "infeasible" with its Farkas
-    certificate (which may still fail to hold), or "feasible" / "undecided" and None, for the
-    load g (6,) [N, N m] in range(G)."""
+    """``FarkasRay(problem)(g) -> (verdict, certificate)``: "infeasible" with a Farkas
+    certificate that holds, or "feasible" / "undecided" and None, for the load g (6,)
+    [N, N m] in range(G)."""
+
+    #: the objectives tried in turn (module docstring)
+    objectives = ("zero", "quadratic")
 
     def __init__(self, problem: ForceProblem) -> None:
         self.problem = problem
         self._form: ConicForm | None = None
-        self._solver: Any = None
+        self._solvers: dict[str, Any] = {}
 
-    def _setup(self) -> None:
-        self._form = form = ConicForm(self.problem)
-        rows = form.rows()
-        m = self.problem.n_vars
-        P = sparse.csc_matrix((m, m))
-        self._solver = clarabel.DefaultSolver(
-            P, np.zeros(m), rows.A.tocsc(), rows.b, rows.cones, settings()
-        )
+    def _solver(self, kind: str) -> Any:
+        if kind not in self._solvers:
+            if self._form is None:
+                self._form = ConicForm(self.problem)
+            rows, m = self._form.rows(), self.problem.n_vars
+            if kind == "zero":
+                P, q = sparse.csc_matrix((m, m)), np.zeros(m)
+            else:
+                P, q = self._form.objective(kind)
+            self._solvers[kind] = clarabel.DefaultSolver(
+                P, q, rows.A.tocsc(), rows.b, rows.cones, settings()
+            )
+        return self._solvers[kind]
 
     def __call__(self, g: np.ndarray) -> tuple[str, Certificate | None]:
-        if self._solver is None:
-            self._setup()
-        form = self._form
         sigma = load_scale(self.problem, g)
         sigma = sigma if sigma > 0 else 1.0
-        self._solver.update(b=form.rhs(g, sigma, self.problem.n_vars))
-        result = self._solver.solve()
-        verdict = _VERDICT.get(map_status(result.status), "undecided")
-        if verdict != "infeasible":
-            return verdict, None
-        duals = np.array(result.z[: 6 + form.n_limit_rows])
-        return verdict, Certificate.from_ray(self.problem, g, **form.multipliers(duals, 1.0))
+        verdict = "undecided"
+        for kind in self.objectives:
+            solver = self._solver(kind)
+            form = self._form
+            solver.update(b=form.rhs(g, sigma, self.problem.n_vars))
+            result = solver.solve()
+            verdict = _VERDICT.get(map_status(result.status), "undecided")
+            if verdict == "infeasible":
+                duals = np.array(result.z[: 6 + form.n_limit_rows])
+                cert = Certificate.from_ray(self.problem, g, **form.multipliers(duals, 1.0))
+                if cert.holds:
+                    return verdict, cert
+                verdict = "undecided"
+            elif verdict == "feasible":
+                return verdict, None
+        return verdict, None
