@@ -12,7 +12,9 @@ median [ms] of each, the ratio of medians, the dual residual's median / p99 / ma
 certificates hold.  Cases: the paper's grasps (hard and soft, N loads from
 ``scenarios.loads``) and K random 15-contact grasps with binding torque limits
 (tests/_random_grasps.py), hard and soft with mu_t = 1, 3, 10 mm, N loads each scaled from the
-feasible one.  Prints the machine's load average.  A timing is a figure, not a test.
+feasible one; and last, 1 %-off answers of those grasps (0.99 lambda* + 0.01 lambda_0,
+feasible), which must be rejected ("holds" should read 0), for the cost of a rejection.
+Prints the machine's load average.  A timing is a figure, not a test.
 """
 
 from __future__ import annotations
@@ -148,6 +150,7 @@ def main() -> None:
             loads = sweep[np.linspace(0, len(sweep) - 1, a.loads).astype(int)]
             run_case(f"{name} {model}", answers_of([(p, loads)], a.source))
     scales = np.linspace(0.5, 1.5, a.loads)
+    rejected: list = []
     for model, mu_t in (("hard", None), ("soft", 0.001), ("soft", 0.003), ("soft", 0.01)):
         cases = []
         for seed in range(a.grasps):
@@ -156,6 +159,20 @@ def main() -> None:
             cases.append((rg.problem, [k * rg.wrench for k in scales]))
         label = f"random 15 {model}" + (f" mu_t {1e3 * mu_t:g} mm" if mu_t else "")
         run_case(label, answers_of(cases, a.source))
+        rejected.extend(_off_optimum(model, mu_t, a.grasps))
+    run_case("non-optimal (rejected)", rejected)
+
+
+def _off_optimum(model: str, mu_t: float | None, grasps: int) -> list:
+    """(problem, load, 0.99 lambda* + 0.01 lambda_0): feasible, 1 % off the optimum."""
+    out = []
+    for seed in range(grasps):
+        kw = {"torsion": mu_t} if mu_t else {}
+        rg = random_grasp(seed, 15, model, binding=True, **kw)
+        sol = gf.solve(rg.problem, rg.wrench)
+        if sol.found:
+            out.append((rg.problem, rg.wrench, 0.99 * sol.lam + 0.01 * rg.inside))
+    return out
 
 
 if __name__ == "__main__":

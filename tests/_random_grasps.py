@@ -24,6 +24,8 @@ class RandomGrasp:
     problem: gf.ForceProblem
     wrench: np.ndarray
     limited_joints: list[int]
+    #: lambda_0: strictly inside every cone and limit, G lambda_0 = -wrench
+    inside: np.ndarray | None = None
 
 
 def random_contacts(
@@ -72,7 +74,7 @@ def random_grasp(
     lam0 = inside_force(rng, base)
     g = -base.G @ lam0
     if not binding:
-        return RandomGrasp(base, g, [])
+        return RandomGrasp(base, g, [], lam0)
     m = base.n_vars
     k = joints if joints is not None else max(2, m // 2)
     J = rng.normal(scale=0.03, size=(m, k))  # lever arms of a few cm [m]
@@ -87,4 +89,4 @@ def random_grasp(
         else:
             lower[j] = bound
     prob = gf.ForceProblem(grasp, jacobian=J, torque_lower=lower, torque_upper=upper)
-    return RandomGrasp(prob, g, chosen)
+    return RandomGrasp(prob, g, chosen, lam0)

@@ -14,7 +14,7 @@ import pytest
 
 import graspforce as gf
 from _cvxpy_duals import cvxpy_duals
-from _random_grasps import inside_force, random_contacts, random_grasp
+from _random_grasps import random_grasp
 
 Certificate = gf.Certificate
 
@@ -118,21 +118,24 @@ def test_dependent_binding_joints():
     assert np.all(cert.torque_upper_multipliers >= 0) and np.all(cert.torque_lower_multipliers >= 0)
 
 
-def test_two_hard_contacts_rank_five():
-    c1 = gf.Contact([0, -0.01, 0], [0, 1, 0], mu=0.6)
-    c2 = gf.Contact([0, 0.01, 0], [0, -1, 0], mu=0.6)
-    p = gf.ForceProblem(gf.Grasp([c1, c2]))
-    g = np.array([0.0, 0.0, -0.981, 0.0, 0.0, 0.0])
-    sol = gf.solve(p, g)
-    cert = Certificate.from_primal(p, g, sol.lam)
-    assert cert.holds and set(cert.sliding) == {0, 1}
-
-
-def _lam0(seed: int, n: int, model: str, torsion: float) -> np.ndarray:
-    """random_grasp's lambda_0 (same draws): inside every cone and limit, G lambda_0 = -g."""
-    rng = np.random.default_rng(seed)
-    base = gf.ForceProblem(gf.Grasp(random_contacts(rng, n, model, torsion=torsion)))
-    return inside_force(rng, base)
+@pytest.mark.parametrize("model", ["hard", "soft"])
+def test_two_contacts_rank_five(model):
+    """Two antipodal contacts placed by angle (cos 90 deg = 6e-17): G's row for the moment
+    about their line is rounding noise, not zero.  That noise must not become a multiplier
+    (it did: y = 3e17, gap 0.1, the study's nonlinear tip HF answers rejected)."""
+    kw = {"model": model, "torsion": 0.005 if model == "soft" else None}
+    contacts = []
+    for th in (np.pi / 2, 3 * np.pi / 2):
+        u = np.array([np.cos(th), np.sin(th), 0.0])
+        contacts.append(gf.Contact(0.02 * u, -u, 0.6, **kw))
+    p = gf.ForceProblem(gf.Grasp(contacts))
+    for g in ([0.0, 0.0, -0.981, 0.0, 0.0, 0.0], [0.5, 0.0, -0.981, 0.0, 0.0, 0.002]):
+        g = np.array(g)
+        sol = gf.solve(p, g)
+        cert = Certificate.from_primal(p, g, sol.lam)
+        assert cert.holds, cert
+        assert np.abs(cert.equilibrium_multipliers).max() < 1e3
+        assert gf.solve(p, g, method="nonlinear").found
 
 
 @pytest.mark.parametrize("eps", [1e-2, 1e-4])
@@ -143,7 +146,7 @@ def test_non_optimal_primal_rejected(eps, mu_t):
     rg = random_grasp(2, 8, "soft", binding=True, torsion=mu_t)
     p = rg.problem
     opt = gf.solve(p, rg.wrench)
-    lam = (1 - eps) * opt.lam + eps * _lam0(2, 8, "soft", mu_t)
+    lam = (1 - eps) * opt.lam + eps * rg.inside
     assert p.cone_margins(lam).min() >= 0
     tau = p.jacobian.T @ lam
     assert np.all(tau <= p.torque_upper + 1e-12) and np.all(tau >= p.torque_lower - 1e-12)

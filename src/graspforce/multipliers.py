@@ -34,10 +34,11 @@ Candidates.  The active set is read with thresholds t, 10 t, 100 t, 1000 t in tu
 socp answer may sit 6e-6 s from a torque limit whose multiplier is not zero), each with the
 weights above and then uniform; when a solve gives a negative joint multiplier (dependent
 binding joints: the multipliers are not unique and the minimum-norm ones need not be
-feasible) it is solved again with nu >= 0 (bounded-variable least squares).  The caller
-keeps the first candidate whose certificate holds: nothing here decides optimality,
-:meth:`Certificate.from_multipliers` judges every candidate (a wrong set or sign shows as a
-residual).
+feasible) it is solved again with nu >= 0 (y eliminated, then Lawson-Hanson NNLS).  A
+reading that repeats an earlier active set is skipped, so rejecting a non-optimal answer
+costs a few solves, not sixteen.  The caller keeps the first candidate whose certificate
+holds: nothing here decides optimality, :meth:`Certificate.from_multipliers` judges every
+candidate (a wrong set or sign shows as a residual).
 """
 
 from __future__ import annotations
@@ -117,19 +118,32 @@ def _project(M: np.ndarray, r: np.ndarray, p: ForceProblem, owner: np.ndarray, b
     return M
 
 
-def _solve(M: np.ndarray, b: np.ndarray, lower: np.ndarray | None = None) -> np.ndarray:
-    """argmin ||M u - b|| (columns scaled to unit norm first); with ``lower``, u >= lower."""
+def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """argmin ||M u - b|| (columns scaled to unit norm first; minimum-norm when rank-deficient)."""
     if not M.shape[1]:
         return np.zeros(0)
     c = np.sqrt(np.einsum("ij,ij->j", M, M))
     c = np.where(c > 0, c, 1.0)
-    Ms = M / c
-    if lower is None:
-        return np.linalg.lstsq(Ms, b, rcond=None)[0] / c
-    from scipy.optimize import lsq_linear  # only on the rare degenerate path
+    return np.linalg.lstsq(M / c, b, rcond=None)[0] / c
 
-    res = lsq_linear(Ms, b, bounds=(lower * c, np.inf), method="bvls", tol=1e-14)
-    return res.x / c
+
+def _solve_nonnegative(M: np.ndarray, b: np.ndarray, n_y: int) -> np.ndarray:
+    """argmin ||M u - b|| with u[n_y:] >= 0 (the equilibrium part u[:n_y] free): that part is
+    eliminated by projecting onto the complement of its columns' range, nu found by
+    Lawson-Hanson NNLS, then the equilibrium part by least squares."""
+    from scipy.optimize import nnls  # only on the rare degenerate path
+
+    My, Mn = M[:, :n_y], M[:, n_y:]
+    c = np.sqrt(np.einsum("ij,ij->j", Mn, Mn))
+    c = np.where(c > 0, c, 1.0)
+    U, sv, _ = np.linalg.svd(My, full_matrices=False)
+    U = U[:, sv > sv.max(initial=0.0) * 1e-12 * max(M.shape)]
+
+    def perp(X: np.ndarray) -> np.ndarray:
+        return X - U @ (U.T @ X)
+
+    nu = nnls(perp(Mn / c), perp(b[:, None])[:, 0], maxiter=50 * Mn.shape[1])[0] / c
+    return np.concatenate([_solve(My, b - Mn @ nu), nu])
 
 
 def _normal_limits(p, lam, h, boundary, sign, apex) -> tuple[np.ndarray, np.ndarray]:
@@ -148,29 +162,46 @@ def _normal_limits(p, lam, h, boundary, sign, apex) -> tuple[np.ndarray, np.ndar
     return np.where(sign < 0, nu, 0.0), np.where(sign > 0, nu, 0.0)
 
 
-def _system(p: ForceProblem, lam, grad, s, t, tangent_weight):
-    """The weighted, projected least-squares system (M, b) in (y, nu of the binding joints),
-    and what is needed to unpack its solution (module docstring)."""
+def _equilibrium_basis(p: ForceProblem) -> tuple[np.ndarray, np.ndarray]:
+    """(Y (6, r), V (m, r)) with y = Y eta and G^T y = V eta, V orthonormal: G = U S W^T
+    (thin SVD, r the numerical rank), Y = U_r S_r^-1, V = W_r.  The equilibrium columns of
+    the least squares are then of unit scale, and a moment G cannot make (rank(G) < 6, two
+    hard contacts) has no column at all (as G^T's rounding noise, scaled up, it was fitted:
+    y = 1e17)."""
+    U, sv, Wt = np.linalg.svd(p.G, full_matrices=False)
+    r = sv > 1e-10 * sv.max(initial=0.0)
+    return U[:, r] / sv[r], Wt[r].T
+
+
+def _system(p: ForceProblem, lam, grad, s, t, tangent_weight, V):
+    """The weighted, projected least-squares system (M, b) in (eta, nu of the binding
+    joints), and what is needed to unpack its solution (module docstring)."""
     apex, boundary, sign = _contact_states(p, lam, t * s)
     joints, jsign = _binding_joints(p, lam, s, t)
     ray, normal, owner = _directions(p, lam, boundary, sign)
     d = p.cone_scaling
-    cols = [p.G.T, p.jacobian[:, joints] * jsign] if joints.size else [p.G.T]
+    cols = [V, p.jacobian[:, joints] * jsign] if joints.size else [V]
     B = np.column_stack([*cols, -grad]) / d[:, None]  # [M | b] in w coordinates
     # free rows: the apex blocks, and the normal row where a normal limit is active
     drop = apex[owner]
     drop[p.normal_index[sign != 0]] = True
     B[drop] = 0.0
+    weight = np.where(boundary[owner], tangent_weight, OMEGA)[:, None]
+    before = np.sqrt(np.einsum("ij,ij->j", B[:, :-1], B[:, :-1] * weight**2))
     if boundary.any():
         _project(B, ray, p, owner, 0.0)
         _project(B, normal, p, owner, OMEGA / tangent_weight)
-    B *= np.where(boundary[owner], tangent_weight, OMEGA)[:, None]
-    return B[:, :-1], B[:, -1], (apex, boundary, sign, joints, jsign)
+    B *= weight
+    M = B[:, :-1]
+    # a column the projections annihilate (a joint that only pushes along a free direction)
+    # is zero, not rounding noise to be scaled up and fitted
+    M[:, np.sqrt(np.einsum("ij,ij->j", M, M)) <= 1e-10 * before] = 0.0
+    return M, B[:, -1], (apex, boundary, sign, joints, jsign)
 
 
-def _unpack(p: ForceProblem, lam, grad, u, states) -> dict[str, np.ndarray]:
+def _unpack(p: ForceProblem, lam, grad, u, states, Y) -> dict[str, np.ndarray]:
     apex, boundary, sign, joints, jsign = states
-    y, nu_j = u[:6], u[6:]
+    y, nu_j = Y @ u[: Y.shape[1]], u[Y.shape[1] :]
     nu_up, nu_lo = np.zeros(p.n_joints), np.zeros(p.n_joints)
     nu_up[joints[jsign > 0]] = nu_j[jsign > 0]
     nu_lo[joints[jsign < 0]] = nu_j[jsign < 0]
@@ -183,19 +214,28 @@ def _unpack(p: ForceProblem, lam, grad, u, states) -> dict[str, np.ndarray]:
 
 def recover(
     problem: ForceProblem, lam: np.ndarray, grad: np.ndarray, s: float, t: float
-) -> Iterator[dict[str, np.ndarray]]:
-    """Candidate multipliers (from_multipliers' keyword arguments y, nu_lower, nu_upper,
-    nu_min, nu_max) for the primal answer ``lam`` (m,) with objective gradient ``grad``
-    (m,), scale s [N] and relative set tolerance t, best guess first (module docstring):
+) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
+    """(reading, candidate multipliers): the index of the active-set reading, and
+    from_multipliers' keyword arguments (y, nu_lower, nu_upper, nu_min, nu_max) for the
+    primal answer ``lam`` (m,) with objective gradient ``grad`` (m,), scale s [N] and
+    relative set tolerance t, best guess first (module docstring):
     activity thresholds t, 10 t, 100 t, 1000 t in turn and, for each, boundary rows weighted
-    1 then OMEGA, each solved plainly and, when that gives a negative joint multiplier,
-    again with nu >= 0.  The caller keeps the first that holds."""
+    1 then OMEGA (repeated active sets skipped), each solved plainly and, when that gives a
+    negative joint multiplier, again with nu >= 0.  The caller keeps the first that holds."""
     p = problem
+    Y, V = _equilibrium_basis(p)
+    n_y = Y.shape[1]
+    seen: set[bytes] = set()
+    reading = -1
     for thr in THRESHOLDS:
         for weight in (1.0, OMEGA):
-            M, b, states = _system(p, lam, grad, s, thr * t, weight)
+            M, b, states = _system(p, lam, grad, s, thr * t, weight, V)
+            key = b"".join(np.asarray(x).tobytes() for x in states) + bytes([weight > 1])
+            if key in seen:  # a larger threshold read the same active set
+                continue
+            seen.add(key)
+            reading += 1
             u = _solve(M, b)
-            yield _unpack(p, lam, grad, u, states)
-            if np.any(u[6:] < 0):
-                lower = np.concatenate([np.full(6, -np.inf), np.zeros(u.size - 6)])
-                yield _unpack(p, lam, grad, _solve(M, b, lower), states)
+            yield reading, _unpack(p, lam, grad, u, states, Y)
+            if np.any(u[n_y:] < 0):
+                yield reading, _unpack(p, lam, grad, _solve_nonnegative(M, b, n_y), states, Y)

@@ -82,6 +82,11 @@ TOLERANCES = {
 }
 
 
+#: from_primal stops after its first reading of the active set when that misses the
+#: tolerances by more than this factor (see from_primal)
+_HOPELESS = 1e3
+
+
 @dataclass(frozen=True)
 class Certificate:
     """The dual side of an answer: multipliers, active sets and relative residuals.
@@ -185,7 +190,10 @@ class Certificate:
         -u_1:) on its boundary at u = D_i lambda_i, free at the apex), is solved by weighted
         least squares in the cone-scaled coordinates D^-1 z (:mod:`graspforce.multipliers`).
         A few readings of the active set are tried in turn and the first certificate that
-        holds is returned (else the one nearest to holding).  Each is judged by
+        holds is returned (else the one nearest to holding; when the first reading misses the
+        tolerances by more than a factor 1000, at once: over 2800 answers of socp on the
+        paper and random grasps, the one answer a later reading certified missed them by 4x
+        on the first).  Each is judged by
         :meth:`from_multipliers` like any other: a wrong set or sign shows as a residual.
         """
         tol = {**TOLERANCES, **(tolerances or {})}
@@ -193,7 +201,9 @@ class Certificate:
         s = force_scale(problem, g, lam)
         _, grad = _objective(problem, lam, objective)
         best, worst = None, np.inf
-        for mult in recover(problem, lam, grad, s, tol["set"]):
+        for reading, mult in recover(problem, lam, grad, s, tol["set"]):
+            if reading > 0 and worst > _HOPELESS:
+                break  # far from holding on the first reading: the others will not
             cert = cls.from_multipliers(
                 problem, g, lam, objective=objective, tolerances=tolerances, **mult
             )
