@@ -182,19 +182,19 @@ class Certificate:
     ) -> Certificate:
         """The certificate of ``forces`` with multipliers recovered from the primal alone.
 
-        For a method without duals (``nonlinear``, ``rnn``, ``LearnedSolver``,
-        ``solve_batch`` members): the active set is read off lambda (torque rows and normal limits
-        near their bound, contacts on their cone boundary, contacts at the apex) and the
-        stationarity equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z
-        restricted by complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0,
-        -u_1:) on its boundary at u = D_i lambda_i, free at the apex), is solved by weighted
-        least squares in the cone-scaled coordinates D^-1 z (:mod:`graspforce.multipliers`).
-        A few readings of the active set are tried in turn and the first certificate that
-        holds is returned (else the one nearest to holding; when the first reading misses the
-        tolerances by more than a factor 1000, at once: over 2800 answers of socp on the
-        paper and random grasps, the one answer a later reading certified missed them by 4x
-        on the first).  Each is judged by
-        :meth:`from_multipliers` like any other: a wrong set or sign shows as a residual.
+        For a method without duals (``nonlinear``, ``rnn``, ``LearnedSolver``, ``solve_batch``
+        members): the active set is read off lambda (torque rows and normal limits near their
+        bound, contacts on their cone boundary, contacts at the apex) and the stationarity
+        equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z restricted by
+        complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0, -u_1:) on its
+        boundary at u = D_i lambda_i, free at the apex), is solved by weighted least squares
+        in the cone-scaled coordinates D^-1 z (:mod:`graspforce.multipliers`).  A few
+        readings of the active set are tried in turn and the first certificate that holds is
+        returned, else the one nearest to holding (at once when the first reading misses the
+        tolerances by more than a factor 1000: over 2800 answers of socp on the paper and
+        random grasps, the one answer a later reading certified missed them by 4x on the
+        first).  Each is judged by :meth:`from_multipliers` like any other: a wrong set or
+        sign shows as a residual.
         """
         tol = {**TOLERANCES, **(tolerances or {})}
         g, lam = _checked(problem, wrench, forces, objective)
