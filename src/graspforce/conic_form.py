@@ -77,6 +77,11 @@ class LinearLimit:
     def n_rows(self) -> int:
         return int(self.index.size)
 
+    def dense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A (n_rows, m) as a dense array, b (n_rows,), row_scale (n_rows,)): the stored
+        rows, for consumers that work on dense data (the real-time kernel)."""
+        return self.A.toarray(), self.b, self.row_scale
+
 
 def _normal_selector(p: ForceProblem, contacts: np.ndarray) -> sparse.csr_matrix:
     """Rows e_{n,i}^T picking l_n of the given contacts (len(contacts), m)."""
@@ -184,6 +189,23 @@ class ConicForm:
             self.limit_b = np.concatenate([lim.b for lim in self.limits])
         else:
             self.limit_A, self.limit_b = sparse.csr_matrix((0, self.m)), np.zeros(0)
+
+    def block(self, name: str) -> LinearLimit | None:
+        """The limit block ``name`` ("torque_upper", ...), or None when it has no rows."""
+        for lim in self.limits:
+            if lim.name == name:
+                return lim
+        return None
+
+    def limit_offset(self, name: str) -> int:
+        """Where block ``name`` starts in the stacked limit rows (``limit_A``, and the limit
+        part of the duals :meth:`multipliers` reads)."""
+        row = 0
+        for lim in self.limits:
+            if lim.name == name:
+                return row
+            row += lim.n_rows
+        raise KeyError(f"no {name!r} rows in this problem's conic form")
 
     def friction_soc(self) -> tuple[sparse.csr_matrix, list[Any]]:
         """-D lambda + s = 0, s in SOC per contact (the exact cones)."""

@@ -12,16 +12,17 @@ from __future__ import annotations
 
 import operator
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from ..checks import check_int, check_matrix
+from ..conic_form import ConicForm
 from ..errors import DimensionError, InputError
 from ..problem import TOLERANCES, ForceProblem, Solution
-from ..solution import Certificate
 from . import kernel as K
-from .certificate import LazySolution, certificate_from_kernel
+from .certificate import KernelDuals, LazySolution, pick_ray
+from .members import solve_members
 from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
@@ -75,6 +76,76 @@ def kernel_tolerances() -> np.ndarray:
     tols[K.TOL_BOUND] = CERTIFY_BOUND
     return tols
 
+class KernelRows(NamedTuple):
+    """The kernel's torque rows, made from the conic form's torque blocks (see _torque_rows).
+
+    rows (q, m) unit rows a in x = W lambda; bconst (q,) = -c; position (q,) each row's index
+    in the conic form's stacked limit rows; norm (q,) |W^-1 A_row| of that stored row (a =
+    W^-1 A_row / norm); never: stacked-row indices of rows 0 <= b < 0 (no force satisfies).
+    """
+
+    rows: np.ndarray
+    bconst: np.ndarray
+    position: np.ndarray
+    norm: np.ndarray
+    never: np.ndarray
+
+
+def _torque_rows(form: ConicForm, winv: np.ndarray) -> KernelRows:
+    """The conic form's rows A lambda <= b of "torque_upper" and "torque_lower", as the
+    kernel's rows a^T x <= c in x = W lambda: a = W^-1 A_row / n, c = b / n, n = |W^-1 A_row|
+    (unit rows keep the dual Hessian well scaled), ordered by joint, upper row first.
+
+    A row with A_row = 0 (a joint no contact moves) reads 0 <= b: always true (dropped) or,
+    when b < 0, never (listed in ``never``: the problem is infeasible for every load).
+    """
+    m = winv.size
+    parts = []  # (joint, side 0 upper / 1 lower, stacked position, row, b)
+    for side, name in enumerate(("torque_upper", "torque_lower")):
+        lim = form.block(name)
+        if lim is None:
+            continue
+        A, b, _ = lim.dense()
+        start = form.limit_offset(name)
+        for a in range(lim.n_rows):
+            parts.append((int(lim.index[a]), side, start + a, A[a], float(b[a])))
+    parts.sort(key=lambda t: (t[0], t[1]))
+    rows, bconst, position, norm, never = [], [], [], [], []
+    for _, _, pos, row, b in parts:
+        x_row = row * winv
+        n = float(np.linalg.norm(x_row))
+        if n == 0.0:
+            if b < 0.0:
+                never.append(pos)
+            continue
+        rows.append(x_row / n)
+        bconst.append(-b / n)
+        position.append(pos)
+        norm.append(n)
+    return KernelRows(
+        np.array(rows).reshape(len(rows), m), np.array(bconst, dtype=float),
+        np.array(position, dtype=np.intp), np.array(norm, dtype=float),
+        np.array(never, dtype=np.intp),
+    )  # fmt: skip
+
+
+def _min_normal(form: ConicForm) -> np.ndarray:
+    """f_min (n_c,) [N] from the conic form's "min_normal" rows -l_n,i <= -f_min,i (the
+    kernel applies them inside its cone projections, so it needs them as bounds on l_n)."""
+    p = form.problem
+    f = np.zeros(p.n_contacts)
+    lim = form.block("min_normal")
+    if lim is None:
+        return f
+    A, b, scale = lim.dense()
+    expected = np.zeros_like(A)
+    expected[np.arange(lim.n_rows), p.normal_index[lim.index]] = -scale
+    if not np.array_equal(A * scale[:, None], expected):  # pragma: no cover - a form change
+        raise RuntimeError("the real-time kernel needs min_normal rows of the form -l_n <= b")
+    f[lim.index] = -b * scale
+    return f
+
+
 #: problem attributes the set-up depends on (checked on every solve, see _check_unchanged)
 _WATCHED = ("G", "mu", "torsion", "min_normal", "jacobian", "torque_lower", "torque_upper")
 _get_watched = operator.attrgetter(*_WATCHED)
@@ -121,8 +192,8 @@ class RealtimeSolver:
                 "the realtime solver needs torsion_weight > 0 for soft contacts "
                 "(weight 0 leaves the optimum non-unique); use method='socp'"
             )
-        fmax = getattr(p, "max_normal", None)
-        if fmax is not None and np.any(np.isfinite(fmax)):
+        form = ConicForm(p)  # every constraint row the kernel needs comes from the one assembly
+        if form.block("max_normal") is not None:
             raise InputError(
                 "the realtime solver does not handle max_normal (a normal force limit) yet; "
                 "use method='socp' for this problem"
@@ -137,7 +208,7 @@ class RealtimeSolver:
         # the per-call change test: same objects, still read-only (see _check_unchanged)
         self._ref_tuple = tuple(self._refs[n] for n in _WATCHED)
         self._ref_arrays = tuple(a for a in self._ref_tuple if a is not None)
-        self._build()
+        self._build(form)
         self._g = np.zeros(6)
         self._info = np.zeros(4)
         self._out_shape = (p.n_vars,)
@@ -145,43 +216,24 @@ class RealtimeSolver:
         self._warm_up()
 
     # ---------------------------------------------------------------------- set-up
-    def _build(self) -> None:
+    def _build(self, form: ConicForm) -> None:
         p = self.problem
         nc, m = p.n_contacts, p.n_vars
+        G = form.equilibrium.toarray()
         winv = 1.0 / p.weights
-        Gs = p.G * winv  # G W^-1: the grasp matrix in scaled variables x = W lambda
+        Gs = G * winv  # G W^-1: the grasp matrix in scaled variables x = W lambda
         u, s, vt = np.linalg.svd(Gs)
         r = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
-        eq_rows = vt[:r]
         S = (u[:, :r] / s[:r]).T  # beta = -S g
         Up = u[:, r:].T
-        rows, bconst = [eq_rows], [np.zeros(r)]
-        always_infeasible = False
-        torque_rows: list[tuple[int, int, float]] = []  # (joint, +1 upper / -1 lower, norm)
-        k = 0
-        JT = np.zeros((0, m))
-        tl = tu = np.zeros(0)
-        if p.jacobian is not None:
-            k = p.jacobian.shape[1]
-            JT = np.ascontiguousarray(p.jacobian.T)
-            tl, tu = p.torque_lower, p.torque_upper
-            Js = p.jacobian * winv[:, None]
-            for j in range(k):
-                col = Js[:, j]
-                nrm = float(np.linalg.norm(col))
-                if nrm == 0.0:  # e.g. a joint no contact loads: tau_j = 0 always
-                    if tl[j] > 0.0 or tu[j] < 0.0:
-                        always_infeasible = True
-                    continue
-                if np.isfinite(tu[j]):
-                    rows.append(col[None, :] / nrm)
-                    bconst.append([-tu[j] / nrm])
-                    torque_rows.append((j, 1, nrm))
-                if np.isfinite(tl[j]):
-                    rows.append(-col[None, :] / nrm)
-                    bconst.append([tl[j] / nrm])
-                    torque_rows.append((j, -1, nrm))
-        A = np.vstack(rows)
+        T = _torque_rows(form, winv)
+        k = p.n_joints
+        JT = np.ascontiguousarray(p.jacobian.T) if k else np.zeros((0, m))
+        tl = p.torque_lower if k else np.zeros(0)
+        tu = p.torque_upper if k else np.zeros(0)
+        A = np.vstack([vt[:r], T.rows])
+        bconst = np.concatenate([np.zeros(r), T.bconst])
+        always_infeasible = T.never.size > 0
         q = A.shape[0] - r
         kinds = np.array([0 if md == "hard" else 1 for md in p.models], dtype=np.int64)
         offs = p.offsets[:-1].astype(np.int64)
@@ -192,15 +244,15 @@ class RealtimeSolver:
         data = {
             K.CF.A: A,
             K.CF.AT: A.T,
-            K.CF.BCONST: np.concatenate(bconst),
+            K.CF.BCONST: bconst,
             K.CF.S: S,
             K.CF.UP: Up,
             K.CF.MU: p.mu,
             K.CF.D3: d3,
-            K.CF.FMIN: p.min_normal,
+            K.CF.FMIN: _min_normal(form),
             K.CF.TINV: tinv,
             K.CF.WINV: winv,
-            K.CF.G: p.G,
+            K.CF.G: G,
             K.CF.PINV: pinv,
             K.CF.JT: JT,
             K.CF.TL: tl,
@@ -231,7 +283,9 @@ class RealtimeSolver:
         self._winv = winv
         self._weights = p.weights.copy()
         self.rank, self.n_torque_rows = r, q
-        self._dual_map = (S, torque_rows)  # kernel multipliers -> Certificate's (lazily)
+        self._certs = wsec[K.WF.CERT].reshape((K.N_CERTS, r + q))  # the kernel's exact rays
+        self._ray_data = (S, bconst, self._certs, self._has_cert)
+        self._duals = KernelDuals(form, S, T.position, T.norm, Up, T.never)  # -> Certificate
 
     def _warm_up(self) -> None:
         """Run the kernel once (compiles on first use, then loads from numba's cache)."""
@@ -244,18 +298,21 @@ class RealtimeSolver:
 
     def _run_once(self, g: np.ndarray, lam: np.ndarray) -> None:
         K.solve_one(g, self._cf, self._ci, self._wf, self._wi, lam, self.max_iter, self._info)
-        K.solve_many(
-            g[None, :],
-            self._cf,
-            self._ci,
-            self._wf,
-            self._wi,
-            lam[None, :],
-            self.max_iter,
-            np.zeros(1, dtype=np.int64),
-            np.zeros(1, dtype=np.int64),
-            self._info,
-        )
+        self._solve_members(g[None, :], lam[None, :])
+
+    def _solve_members(self, gs: np.ndarray, lams: np.ndarray):
+        """The compiled batch loop (:mod:`.members`): codes, iterations, per-member duals
+        (kernel multipliers of optimal members, rays of infeasible ones) and ray flags."""
+        n = gs.shape[0]
+        codes = np.zeros(n, dtype=np.int64)
+        iters = np.zeros(n, dtype=np.int64)
+        duals = np.zeros((n, self._w.size))
+        has_ray = np.zeros(n, dtype=np.int64)
+        solve_members(
+            gs, self._cf, self._ci, self._wf, self._wi, lams, self.max_iter, codes, iters,
+            duals, has_ray, self._w, self._ray_data, self._info,
+        )  # fmt: skip
+        return codes, iters, duals, has_ray
 
     def reset(self) -> None:
         """Forget the warm start (the next solve starts from y = 0, nu = 0)."""
@@ -398,26 +455,17 @@ class RealtimeSolver:
         return self._solution(g, lam, code, self._info, elapsed)
 
     def solve_batch(self, wrenches: object) -> list[Solution]:
-        """Solve many loads (n, 6) in one kernel call, in order, each warm-started."""
+        """Solve many loads (n, 6) in one compiled call, in order, each warm-started.
+
+        Each member keeps its own kernel multipliers (or, when infeasible, its Farkas ray), so
+        its ``certificate`` is built lazily from the kernel's duals as for :meth:`solve`.
+        """
         self._check_unchanged()
         gs = np.ascontiguousarray(check_matrix(_LOADS, wrenches, (None, 6)))
         n = gs.shape[0]
         lams = np.empty((n, self.problem.n_vars))
-        codes = np.zeros(n, dtype=np.int64)
-        iters = np.zeros(n, dtype=np.int64)
         start = time.perf_counter()
-        K.solve_many(
-            gs,
-            self._cf,
-            self._ci,
-            self._wf,
-            self._wi,
-            lams,
-            self.max_iter,
-            codes,
-            iters,
-            self._info,
-        )
+        codes, iters, duals, has_ray = self._solve_members(gs, lams)
         per = (time.perf_counter() - start) / max(n, 1)
         bad = np.nonzero(codes == K.BAD_INPUT)[0]
         if bad.size:
@@ -428,8 +476,11 @@ class RealtimeSolver:
         for t in range(n):
             info[0] = iters[t]
             info[2] = lams[t] @ lams[t]  # the objective (the kernel's info is the last load's)
+            ray = duals[t] if has_ray[t] else None
             out.append(
-                self._solution(gs[t].copy(), lams[t].copy(), int(codes[t]), info, per, batch=True)
+                self._solution(
+                    gs[t].copy(), lams[t].copy(), int(codes[t]), info, per, duals[t], ray
+                )
             )
         return out
 
@@ -441,8 +492,12 @@ class RealtimeSolver:
         code: int,
         info: np.ndarray,
         elapsed: float,
-        batch: bool = False,
+        w: np.ndarray | None = None,
+        ray: np.ndarray | None = None,
     ) -> Solution:
+        """The Solution of one kernel answer.  ``w``: this answer's kernel multipliers (None:
+        the solver's current ones, i.e. the last load's); ``ray``: its exact Farkas ray (None:
+        pick it from the kernel's stored certificates now, before the next load)."""
         p = self.problem
         if code == K.BAD_INPUT:
             raise InputError(f"wrench must contain only finite numbers, got {g.tolist()!r}")
@@ -458,19 +513,15 @@ class RealtimeSolver:
                 iterations=int(info[0]),
                 info={"fallback": False},
             )
-            if batch:  # w of this member is gone: multipliers from the primal answer
-                make = lambda: Certificate.from_primal(p, g, lam)  # noqa: E731
-            else:
-                w = self._w.copy()
-                make = lambda: certificate_from_kernel(p, g, lam, w, *self._dual_map)  # noqa: E731
-            sol.__dict__["_make_certificate"] = make
+            w = self._w.copy() if w is None else w
+            sol.__dict__["_make_certificate"] = lambda: self._duals.certificate(g, lam, w)
             return sol
         if code in (K.INFEASIBLE, K.OUTSIDE_RANGE):
             self.stats["infeasible"] += 1
             extra: dict[str, Any] = {"fallback": False, "reason": _REASON[code]}
             if code == K.OUTSIDE_RANGE:
                 extra["range_residual"] = p.range_residual(g)
-            return Solution(
+            sol = LazySolution(
                 p,
                 g,
                 np.full(p.n_vars, np.nan),
@@ -480,6 +531,8 @@ class RealtimeSolver:
                 iterations=int(info[0]),
                 info=extra,
             )
+            sol.__dict__["_make_certificate"] = self._ray_maker(g, code, ray)
+            return sol
         if not self.fallback:
             return Solution(
                 p,
@@ -494,6 +547,24 @@ class RealtimeSolver:
         sol = self._fallback(g, code)
         sol.solve_time += elapsed
         return sol
+
+    def _ray_maker(self, g: np.ndarray, code: int, ray: np.ndarray | None):
+        """A function building the infeasible answer's Farkas certificate (see
+        :mod:`.certificate`): the range-space ray, the kernel's exact ray, or the ray of a
+        torque row no force can meet."""
+        duals = self._duals
+        if code == K.OUTSIDE_RANGE:
+            return lambda: duals.outside_range_ray(g)
+        if ray is None:
+            S, bconst, certs, has_cert = self._ray_data
+            ray = np.empty(self._w.size)
+            if not pick_ray(g, S, bconst, certs, int(has_cert[0]), ray):
+                ray = None
+        if ray is not None:
+            return lambda: duals.ray(g, ray)
+        if duals.never.size:
+            return lambda: duals.impossible_row_ray(g)
+        return None  # pragma: no cover - the kernel says INFEASIBLE only with a ray
 
     def _fallback(self, g: np.ndarray, code: int) -> Solution:
         """Solve with ``socp`` (exact interior point) when the fast path fails."""
