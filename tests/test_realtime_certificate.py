@@ -91,10 +91,12 @@ def _tight(p: gf.ForceProblem, factor: float) -> gf.ForceProblem:
 CASES = {
     "low friction": lambda: (_cup(8, 0.002, 1, "soft"), _downward_loads(50, 0)),
     "binding torque limits, hard": lambda: (
-        _tight(rt_problem(8, "hard", 41), 0.3), random_loads(50, 9)
+        _tight(rt_problem(8, "hard", 41), 0.3),
+        random_loads(50, 9),
     ),
     "binding torque limits, soft": lambda: (
-        _tight(rt_problem(8, "soft", 41), 0.3), random_loads(50, 9)
+        _tight(rt_problem(8, "soft", 41), 0.3),
+        random_loads(50, 9),
     ),
     "four hard contacts": lambda: (rt_problem(4, "hard", 3), random_loads(50, 9)),
 }
@@ -189,8 +191,8 @@ def test_batch_certificates_from_the_kernel_duals(model):
             continue
         c, cs = a.certificate, s.certificate
         assert c.holds, (c.primal_residual, c.dual_residual, c.duality_gap)
-        np.testing.assert_allclose(c.equilibrium_multipliers, cs.equilibrium_multipliers,
-                                   rtol=0, atol=1e-12 * np.abs(cs.equilibrium_multipliers).max())  # fmt: skip
+        y, ys = c.equilibrium_multipliers, cs.equilibrium_multipliers
+        np.testing.assert_allclose(y, ys, rtol=0, atol=1e-12 * np.abs(ys).max())
         d = socp.solve(g).certificate
         big = max(np.abs(d.equilibrium_multipliers).max(), 1e-300)
         _close(c.equilibrium_multipliers, d.equilibrium_multipliers, big, 1e-4)

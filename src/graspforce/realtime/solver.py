@@ -76,6 +76,7 @@ def kernel_tolerances() -> np.ndarray:
     tols[K.TOL_BOUND] = CERTIFY_BOUND
     return tols
 
+
 class KernelRows(NamedTuple):
     """The kernel's torque rows, made from the conic form's torque blocks (see _torque_rows).
 
