@@ -1,9 +1,12 @@
 """The conic form of a force problem: the ONE place that turns a ForceProblem into constraint rows.
 
 Every consumer (the Clarabel methods ``socp``/``lmi``/``socp_sum``, ``linear``, ``nonlinear``,
-the closure margin, the robustness grip criterion) takes its rows from here.  With x = lambda
-(m,) and Clarabel's convention A x + s = b, s in K, the blocks are, in this order (each only
-when it has rows):
+the closure margin, the real-time kernel, the robustness grip criterion) takes its rows from
+here: a :class:`ConicForm` of a ForceProblem, or (for data that change per sample, the grip
+criterion's perturbed G', J', mu') the raw-array builders :func:`equilibrium_rows`,
+:func:`torque_rows`, :func:`normal_selector` and :func:`friction_rows` the form itself
+uses.  With x = lambda (m,) and Clarabel's convention A x + s = b, s in K, the blocks are, in
+this order (each only when it has rows):
 
     equilibrium    G lambda + s = -g           s in {0}^6                   [N, N m]
     torque_upper   J^T lambda + s = tau_U      s >= 0   (finite limits)     [N m]
@@ -47,9 +50,13 @@ __all__ = [
     "ConicForm",
     "LinearLimit",
     "Rows",
+    "equilibrium_rows",
+    "friction_rows",
     "load_scale",
     "map_status",
+    "normal_selector",
     "settings",
+    "torque_rows",
 ]
 
 
@@ -83,29 +90,55 @@ class LinearLimit:
         return self.A.toarray(), self.b, self.row_scale
 
 
-def _normal_selector(p: ForceProblem, contacts: np.ndarray) -> sparse.csr_matrix:
-    """Rows e_{n,i}^T picking l_n of the given contacts (len(contacts), m)."""
+# ------------------------------------------------------- the rows, on raw arrays (one place)
+def equilibrium_rows(G: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A, b) of G lambda + s = -g, s in {0}^6: A = G (6, m), b = -g [N, N m]."""
+    return G, -np.asarray(g, dtype=float)
+
+
+def torque_rows(
+    J: np.ndarray, limit: np.ndarray, sign: float, joints: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Dense (A (len(joints), m), b, row_scale) of sign J_:,j^T lambda <= sign tau_j [N m] for
+    the given joints, each row divided by its row_scale s_j = ||J_:,j||_1 (module docstring).
+
+    A zero column's row reads 0 <= sign tau_j: it is scaled by |tau_j| to 0 <= +-1 (or by 1
+    to 0 <= 0), so a huge limit on a joint no contact moves does not dwarf the other rows.
+    """
+    cols = J[:, joints]
+    scale = np.abs(cols).sum(axis=0)
+    lim = limit[joints]
+    scale = np.where(scale > 0, scale, np.maximum(np.abs(lim), 1.0 * (lim == 0)))
+    return sign * cols.T / scale[:, None], sign * lim / scale, scale
+
+
+def normal_selector(normal_index: np.ndarray, contacts: np.ndarray, m: int) -> sparse.csr_matrix:
+    """Rows e_{n,i}^T (len(contacts), m) picking l_n of the given contacts (``normal_index``:
+    each contact's l_n position in the stacked lambda of length m)."""
     k = contacts.size
-    return sparse.csr_matrix(
-        (np.ones(k), (np.arange(k), p.normal_index[contacts])), shape=(k, p.n_vars)
-    )
+    return sparse.csr_matrix((np.ones(k), (np.arange(k), normal_index[contacts])), shape=(k, m))
+
+
+def friction_rows(D: np.ndarray) -> sparse.csr_matrix:
+    """-D lambda + s = 0, s in SOC per contact: the diagonal rows -D (m, m) of the exact
+    cones in unit form (D: :func:`graspforce.contact.cone_scaling`)."""
+    return sparse.diags(-np.asarray(D, dtype=float), format="csr")
+
+
+# ------------------------------------------------------------- the limits of a ForceProblem
+def _normal_selector(p: ForceProblem, contacts: np.ndarray) -> sparse.csr_matrix:
+    return normal_selector(p.normal_index, contacts, p.n_vars)
 
 
 def _torque_limit(p: ForceProblem, name: str, limit: np.ndarray | None, sign: float):
-    """sign J^T lambda <= sign tau on the joints where tau is finite, rows scaled to unit
-    1-norm."""
+    """sign J^T lambda <= sign tau on the joints where tau is finite (:func:`torque_rows`)."""
     if p.jacobian is None or limit is None:
         empty = np.zeros(0)
         return LinearLimit(name, sparse.csr_matrix((0, p.n_vars)), empty, empty.astype(int),
                            "joint", empty)  # fmt: skip
     idx = np.flatnonzero(np.isfinite(limit))
-    cols = p.jacobian[:, idx]
-    scale = np.abs(cols).sum(axis=0)
-    # a zero column's row reads 0 <= sign tau: scaled by |tau| to 0 <= +-1 (or 0 <= 0), so a
-    # huge limit on a joint no contact moves does not dwarf the other rows
-    scale = np.where(scale > 0, scale, np.maximum(np.abs(limit[idx]), 1.0 * (limit[idx] == 0)))
-    A = sparse.csr_matrix(sign * cols.T / scale[:, None])
-    return LinearLimit(name, A, sign * limit[idx] / scale, idx, "joint", scale)
+    A, b, scale = torque_rows(p.jacobian, limit, sign, idx)
+    return LinearLimit(name, sparse.csr_matrix(A), b, idx, "joint", scale)
 
 
 def torque_upper(p: ForceProblem) -> LinearLimit:
@@ -210,7 +243,7 @@ class ConicForm:
     def friction_soc(self) -> tuple[sparse.csr_matrix, list[Any]]:
         """-D lambda + s = 0, s in SOC per contact (the exact cones)."""
         cones = [clarabel.SecondOrderConeT(int(s)) for s in self.sizes]
-        return sparse.diags(-self.cone_scaling, format="csr"), cones
+        return friction_rows(self.cone_scaling), cones
 
     def rows(self, friction: tuple[sparse.spmatrix, list[Any]] | None = None) -> Rows:
         """Every block stacked for Clarabel; ``friction`` (A, cones) defaults to the SOC rows."""

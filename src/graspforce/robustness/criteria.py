@@ -11,7 +11,11 @@ TRUE friction mu_i' (not divided by the safety factor eta), load g' (see settlin
 
 with caps c_i = max(f_i*, f_floor).  The grasp holds at grip factor kappa iff S_grip <= kappa.
 A convex SOCP in (lambda, s) solved with Clarabel; its sparsity is the same for every sample,
-so one solver is built per grasp and only A's values and b are updated per sample.  Contacts
+so one solver is built per grasp and only A's values and b are updated per sample.  The rows
+are conic_form's, built by its raw-array builders on each sample's G', J', mu'
+(:func:`graspforce.conic_form.equilibrium_rows`, ``torque_rows`` (each row scaled to unit
+1-norm, as for every method; only joints some active contact moves), ``normal_selector``
+for the caps, ``friction_rows``), so a constraint is written in one place.  Contacts
 with c_i = 0 (planned released, f_i* <= 1e-6 max_j f_j*, and no floor) may not push at all:
 they are left out.  S_grip = inf when no factor suffices (e.g. torque limits, or a load the
 remaining contacts cannot resist).
@@ -44,7 +48,16 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import map_status, settings, status_name
+from ..checks import check_vector
+from ..conic_form import (
+    equilibrium_rows,
+    friction_rows,
+    map_status,
+    normal_selector,
+    settings,
+    status_name,
+    torque_rows,
+)
 from ..contact import Contact, cone_scaling
 from ..errors import InputError
 from ..grasp import Grasp, left_singular_vectors
@@ -112,8 +125,13 @@ class GripCriterion:
         self, model: GraspModel, planned_normals: np.ndarray, floor: float = 0.0, **options: Any
     ) -> None:
         p = model.problem
-        f = np.asarray(planned_normals, float)
-        floor = float(floor)
+        f = check_vector("planned normal forces [N]", planned_normals, p.n_contacts)
+        if np.any(f < 0):
+            raise InputError(f"planned normal forces must be >= 0 [N], got {f.tolist()!r}")
+        try:
+            floor = float(floor)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"release floor must be a number >= 0 [N], got {floor!r}") from e
         if not np.isfinite(floor) or floor < 0:
             raise InputError(f"release floor must be finite and >= 0 [N], got {floor!r}")
         released = f <= RELEASED * max(float(f.max()), 1e-300)
@@ -171,16 +189,12 @@ class GripCriterion:
         indptr = np.concatenate([[0], np.cumsum(np.bincount(cc, minlength=nx))])
         self._indptr = indptr
         A = np.zeros((nrows, nx))
-        for a in range(na):
-            A[r_cap + a, local_off[a]] = 1.0
-            A[r_cap + a, ma] = -caps[self.active[a]]
+        # caps: the rows e_n^T lambda_i <= c_i s (conic_form's normal-force selector, with the
+        # bound moved into the variable s's column)
+        A[r_cap:r_soc, :ma] = normal_selector(local_off[:-1], np.arange(na), ma).toarray()
+        A[r_cap:r_soc, ma] = -caps[self.active]
         self._A = A
-        b = np.zeros(nrows)
-        if n_up:
-            b[r_up:r_lo] = p.torque_upper[rows_up]
-        if n_lo:
-            b[r_lo:r_cap] = -p.torque_lower[rows_lo]
-        self._b = b
+        self._b = np.zeros(nrows)  # the caps' b is 0; the other blocks are set per sample
         cones: list[Any] = [clarabel.ZeroConeT(6)]
         if n_up + n_lo + na:
             cones.append(clarabel.NonnegativeConeT(n_up + n_lo + na))
@@ -203,17 +217,20 @@ class GripCriterion:
         A, b = self._A, self._b
         ma = self.cols.size
         r_up, r_lo, r_cap, r_soc = self._r
-        A[:6, :ma] = G[:, self.cols]
-        b[:6] = -g
+        A[:6, :ma], b[:6] = equilibrium_rows(G[:, self.cols], g)
         if J is not None and (self.rows_up.size or self.rows_lo.size):
-            Ja = J[self.cols]
+            Ja = J[self.cols]  # the active contacts' rows (the others push nothing)
             if self.rows_up.size:
-                A[r_up:r_lo, :ma] = Ja[:, self.rows_up].T
+                A[r_up:r_lo, :ma], b[r_up:r_lo], _ = torque_rows(
+                    Ja, p.torque_upper, 1.0, self.rows_up
+                )
             if self.rows_lo.size:
-                A[r_lo:r_cap, :ma] = -Ja[:, self.rows_lo].T
+                A[r_lo:r_cap, :ma], b[r_lo:r_cap], _ = torque_rows(
+                    Ja, p.torque_lower, -1.0, self.rows_lo
+                )
         act = self.active  # the exact cones at the true friction: -D lambda + s in SOC
         D = cone_scaling([p.models[i] for i in act], mu[act], tors[act])
-        A[r_soc + np.arange(ma), np.arange(ma)] = -D
+        A[r_soc + np.arange(ma), np.arange(ma)] = friction_rows(D).diagonal()
 
     def factor(
         self, G: np.ndarray, J: np.ndarray | None, mu: np.ndarray, tors: np.ndarray, g: np.ndarray
