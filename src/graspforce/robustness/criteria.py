@@ -126,8 +126,6 @@ class GripCriterion:
     ) -> None:
         p = model.problem
         f = check_vector("planned normal forces [N]", planned_normals, p.n_contacts)
-        if np.any(f < 0):
-            raise InputError(f"planned normal forces must be >= 0 [N], got {f.tolist()!r}")
         try:
             floor = float(floor)
         except (TypeError, ValueError) as e:
