@@ -241,3 +241,27 @@ def test_min_normal_multipliers_hold():
         _close(c.normal_lower_multipliers, d.normal_lower_multipliers, big, 1e-4)
         at_min += bool(np.any(c.normal_lower_multipliers > 1e-3 * big))
     assert at_min > 5
+
+
+# ------------------------------------------------------------------- gf.solve(method=...)
+def test_gf_solve_realtime_reports_the_certificate():
+    """method="realtime" through gf.solve: the certificate like every method's (optimal
+    answers hold and give socp's multipliers; infeasible ones carry a ray)."""
+    p = rt_problem(8, "soft", seed=41)
+    q = _tight(p, 0.3)
+    opt = inf = 0
+    for g in random_loads(30, 9):
+        for prob in (p, q):
+            a, b = gf.solve(prob, g, method="realtime"), gf.solve(prob, g, method="socp")
+            assert a.status == b.status
+            if a.found:
+                opt += 1
+                c, d = a.certificate, b.certificate
+                assert c.holds
+                big = np.abs(d.equilibrium_multipliers).max()
+                _close(c.equilibrium_multipliers, d.equilibrium_multipliers, big, 1e-4)
+                _close(c.torque_upper_multipliers, d.torque_upper_multipliers, big, 1e-4)
+            elif a.status == "infeasible":
+                inf += 1
+                assert_certifies(prob, g, a.certificate)
+    assert opt > 10 and inf > 10

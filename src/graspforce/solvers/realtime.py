@@ -5,6 +5,8 @@ A thin :class:`MethodSolver` around :class:`graspforce.realtime.RealtimeSolver` 
 method="realtime")`` works like every other method; the solver is set up once per problem
 and cached, and consecutive solves warm-start from the previous load.  Options:
 ``max_iter`` (Newton iterations before the ``socp`` fallback) and ``fallback`` (bool).
+The answer carries the certificate built from the kernel's duals (a Farkas ray when
+infeasible), as every method's does; :class:`RealtimeSolver` itself builds it only on access.
 """
 
 from __future__ import annotations
@@ -33,4 +35,6 @@ class RealtimeMethod(MethodSolver):
     def _solve(self, g: np.ndarray) -> RawResult:
         sol = self.realtime.solve(g)
         lam = sol.lam if sol.status == "optimal" else None
-        return lam, sol.status, sol.iterations, dict(sol.info)
+        # the kernel-dual certificate (or Farkas ray), built here as every method's is, so an
+        # "optimal" answer whose certificate fails is downgraded like any other method's
+        return lam, sol.status, sol.iterations, dict(sol.info), sol.certificate
