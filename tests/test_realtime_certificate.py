@@ -10,6 +10,7 @@ import pytest
 import graspforce as gf
 from _rt_grasps import random_loads, rt_problem
 from graspforce.contact import fibonacci_sphere
+from graspforce.errors import DimensionError, InputError
 from graspforce.realtime import RealtimeSolver
 
 
@@ -265,3 +266,34 @@ def test_gf_solve_realtime_reports_the_certificate():
                 inf += 1
                 assert_certifies(prob, g, a.certificate)
     assert opt > 10 and inf > 10
+
+
+# -------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    ("call", "exc"),
+    [
+        (lambda rt: rt.warm_start("x"), InputError),
+        (lambda rt: rt.warm_start(np.full(rt.multipliers.size, np.nan)), InputError),
+        (lambda rt: rt.warm_start(np.zeros(rt.multipliers.size + 1)), DimensionError),
+        (lambda rt: rt.solve_batch(np.zeros((2, 6, 1))), DimensionError),
+        (lambda rt: rt.solve_batch(True), DimensionError),
+        (lambda rt: rt.solve_into(None, np.empty(rt.problem.n_vars)), DimensionError),
+        (lambda rt: rt.solve_into(np.zeros(6), [0.0] * rt.problem.n_vars), DimensionError),
+    ],
+)
+def test_bad_input_on_the_realtime_paths(call, exc):
+    rt = RealtimeSolver(rt_problem(4, "hard", seed=3))
+    with pytest.raises(exc):
+        call(rt)
+
+
+def test_unknown_realtime_option():
+    p = rt_problem(4, "hard", seed=3)
+    with pytest.raises(InputError, match="allowed: max_iter, fallback"):
+        gf.solve(p, np.zeros(6), method="realtime", foo=1)
+    with pytest.raises(InputError, match="max_iter"):
+        gf.solve(p, np.zeros(6), method="realtime", max_iter=-1)
+
+
+def test_an_empty_batch_is_empty():
+    assert RealtimeSolver(rt_problem(4, "hard", seed=3)).solve_batch(np.zeros((0, 6))) == []

@@ -16,7 +16,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..checks import check_int, check_matrix
+from ..checks import check_int, check_matrix, check_vector
 from ..conic_form import ConicForm
 from ..errors import DimensionError, InputError
 from ..problem import TOLERANCES, ForceProblem, Solution
@@ -335,11 +335,8 @@ class RealtimeSolver:
         """Start the next solve from given dual multipliers (same layout as :attr:`multipliers`,
         e.g. a learned prediction); torque multipliers are clipped at 0.  Only the starting
         point changes: the answer is the same optimum, certified as always."""
-        w = np.asarray(multipliers, dtype=float)
-        if w.shape != self._w.shape or not np.all(np.isfinite(w)):
-            raise DimensionError(
-                f"multipliers must be {self._w.shape[0]} finite numbers, got shape {w.shape}"
-            )
+        w = check_vector("multipliers (the layout of RealtimeSolver.multipliers)", multipliers,
+                         self._w.size)  # fmt: skip
         self._w[:] = w
         self._w[self.rank :] = np.maximum(self._w[self.rank :], 0.0)
         self._state[:] = 0  # the saved evaluation belongs to the old w

@@ -15,11 +15,15 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..problem import ForceProblem
 from .base import MethodSolver, RawResult
 from .registry import register
 
 __all__ = ["RealtimeMethod"]
+
+#: the options RealtimeSolver takes
+_OPTIONS = ("max_iter", "fallback")
 
 
 @register("realtime")
@@ -28,6 +32,11 @@ class RealtimeMethod(MethodSolver):
 
     def __init__(self, problem: ForceProblem, **options: Any) -> None:
         super().__init__(problem, **options)
+        unknown = sorted(set(options) - set(_OPTIONS))
+        if unknown:
+            raise InputError(
+                f"unknown option(s) {unknown} for method 'realtime'; allowed: {', '.join(_OPTIONS)}"
+            )
         from ..realtime import RealtimeSolver  # numba is imported only when this is used
 
         self.realtime = RealtimeSolver(problem, **options)
