@@ -6,7 +6,7 @@ method="realtime")`` works like every other method; the solver is set up once pe
 and cached, and consecutive solves warm-start from the previous load.  Options:
 ``max_iter`` (Newton iterations before the ``socp`` fallback) and ``fallback`` (bool).
 The answer carries the certificate built from the kernel's duals (a Farkas ray when
-infeasible), as every method's does; :class:`RealtimeSolver` itself builds it only on access.
+infeasible), computed on first access as :class:`RealtimeSolver` does.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..problem import ForceProblem
+from ..problem import ForceProblem, Solution
 from .base import MethodSolver, RawResult
 from .registry import register
 
@@ -41,9 +41,26 @@ class RealtimeMethod(MethodSolver):
 
         self.realtime = RealtimeSolver(problem, **options)
 
+    def solve(self, wrench: object) -> Solution:
+        """RealtimeSolver.solve, with the range test and the exact-constraint check every
+        method's answer gets (:class:`MethodSolver`).  The certificate (kernel duals, or the
+        Farkas ray when infeasible) is built on first access of ``sol.certificate``, as for
+        RealtimeSolver: building it costs several times the solve."""
+        p = self.problem
+        g = p.check_wrench(wrench)
+        if p.outside_range(g):
+            return super().solve(g)  # infeasible for every method, with the range ray
+        sol = self.realtime.solve(g)
+        if sol.found and not sol.check():
+            sol.status = "numerical_error"
+            sol.info["reason"] = (
+                "solver reported optimal but the answer fails the exact-constraint check"
+            )
+            sol.__dict__["_make_certificate"] = None  # a non-optimal answer has none
+            sol.certificate = None
+        return sol
+
     def _solve(self, g: np.ndarray) -> RawResult:
         sol = self.realtime.solve(g)
         lam = sol.lam if sol.status == "optimal" else None
-        # the kernel-dual certificate (or Farkas ray), built here as every method's is, so an
-        # "optimal" answer whose certificate fails is downgraded like any other method's
         return lam, sol.status, sol.iterations, dict(sol.info), sol.certificate
