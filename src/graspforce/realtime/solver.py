@@ -130,6 +130,25 @@ def _torque_rows(form: ConicForm, winv: np.ndarray) -> KernelRows:
     )  # fmt: skip
 
 
+def _cone_parameters(form: ConicForm, kinds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mu (n_c,), 1/mu_t (n_c,), 0 for hard contacts) from the conic form's friction rows
+    -D lambda in SOC: D_i = (mu, 1, 1) per hard contact, (1, 1/mu, 1/mu, 1/mu_t) per soft
+    one (the kernel projects onto the cones in these parameters)."""
+    D, offs = form.cone_scaling, form.offsets[:-1]
+    hard = kinds == 0
+    soft_o = offs[~hard]
+    expected = np.ones(D.size)
+    expected[offs[hard]] = D[offs[hard]]
+    expected[soft_o + 1] = expected[soft_o + 2] = D[soft_o + 1]
+    expected[soft_o + 3] = D[soft_o + 3]
+    if not np.array_equal(D, expected):  # pragma: no cover - a change of the cone form
+        raise RuntimeError("the real-time kernel needs the cone scaling (mu, 1, 1) / (1, 1/mu, "
+                           "1/mu, 1/mu_t) of graspforce.conic_form")  # fmt: skip
+    mu = np.where(hard, D[offs], 1.0 / D[np.where(hard, offs, offs + 1)])
+    tinv = np.where(hard, 0.0, D[np.where(hard, offs, offs + 3)])
+    return mu, tinv
+
+
 def _min_normal(form: ConicForm) -> np.ndarray:
     """f_min (n_c,) [N] from the conic form's "min_normal" rows -l_n,i <= -f_min,i (the
     kernel applies them inside its cone projections, so it needs them as bounds on l_n)."""
@@ -238,7 +257,7 @@ class RealtimeSolver:
         q = A.shape[0] - r
         kinds = np.array([0 if md == "hard" else 1 for md in p.models], dtype=np.int64)
         offs = p.offsets[:-1].astype(np.int64)
-        tinv = np.where(kinds == 1, 1.0 / np.where(kinds == 1, p.torsion, 1.0), 0.0)
+        mu, tinv = _cone_parameters(form, kinds)
         d3 = tinv / max(p.torsion_weight, 1e-300) * (kinds == 1)
         tols = kernel_tolerances()
         pinv = p.pinv.copy()  # thin SVD (linear memory); the kernel gets its own array
@@ -248,7 +267,7 @@ class RealtimeSolver:
             K.CF.BCONST: bconst,
             K.CF.S: S,
             K.CF.UP: Up,
-            K.CF.MU: p.mu,
+            K.CF.MU: mu,
             K.CF.D3: d3,
             K.CF.FMIN: _min_normal(form),
             K.CF.TINV: tinv,
