@@ -4,9 +4,10 @@ Every consumer (the Clarabel methods ``socp``/``lmi``/``socp_sum``, ``linear``, 
 the closure margin, the real-time kernel, the robustness grip criterion) takes its rows from
 here: a :class:`ConicForm` of a ForceProblem, or (for data that change per sample, the grip
 criterion's perturbed G', J', mu') the raw-array builders :func:`equilibrium_rows`,
-:func:`torque_rows`, :func:`normal_selector` and :func:`friction_rows` the form itself
-uses.  With x = lambda (m,) and Clarabel's convention A x + s = b, s in K, the blocks are, in
-this order (each only when it has rows):
+:func:`torque_rows`, :func:`normal_selector`, :func:`friction_rows` and the cone lists
+:func:`linear_cones`, :func:`friction_cones` the form itself uses.  With x = lambda (m,)
+and Clarabel's convention A x + s = b, s in K, the blocks are, in this order (each only when
+it has rows):
 
     equilibrium    G lambda + s = -g           s in {0}^6                   [N, N m]
     torque_upper   J^T lambda + s = tau_U      s >= 0   (finite limits)     [N m]
@@ -51,7 +52,9 @@ __all__ = [
     "LinearLimit",
     "Rows",
     "equilibrium_rows",
+    "friction_cones",
     "friction_rows",
+    "linear_cones",
     "load_scale",
     "map_status",
     "normal_selector",
@@ -123,6 +126,19 @@ def friction_rows(D: np.ndarray) -> sparse.csr_matrix:
     """-D lambda + s = 0, s in SOC per contact: the diagonal rows -D (m, m) of the exact
     cones in unit form (D: :func:`graspforce.contact.cone_scaling`)."""
     return sparse.diags(-np.asarray(D, dtype=float), format="csr")
+
+
+def linear_cones(n_limit_rows: int) -> list[Any]:
+    """Clarabel's cones of [equilibrium; limit rows]: {0}^6, then R+^n (when n > 0)."""
+    cones: list[Any] = [clarabel.ZeroConeT(6)]
+    if n_limit_rows:
+        cones.append(clarabel.NonnegativeConeT(int(n_limit_rows)))
+    return cones
+
+
+def friction_cones(sizes: Any) -> list[Any]:
+    """Clarabel's second-order cone of each contact's friction rows (size 3 or 4)."""
+    return [clarabel.SecondOrderConeT(int(s)) for s in sizes]
 
 
 # ------------------------------------------------------------- the limits of a ForceProblem
@@ -242,8 +258,7 @@ class ConicForm:
 
     def friction_soc(self) -> tuple[sparse.csr_matrix, list[Any]]:
         """-D lambda + s = 0, s in SOC per contact (the exact cones)."""
-        cones = [clarabel.SecondOrderConeT(int(s)) for s in self.sizes]
-        return friction_rows(self.cone_scaling), cones
+        return friction_rows(self.cone_scaling), friction_cones(self.sizes)
 
     def rows(self, friction: tuple[sparse.spmatrix, list[Any]] | None = None) -> Rows:
         """Every block stacked for Clarabel; ``friction`` (A, cones) defaults to the SOC rows."""
@@ -251,9 +266,7 @@ class ConicForm:
         F, f_cones = self.friction_soc() if friction is None else friction
         A = sparse.vstack([self.equilibrium, A_lim, F], format="csr")
         b = np.concatenate([np.zeros(6), b_lim, np.zeros(F.shape[0])])
-        cones: list[Any] = [clarabel.ZeroConeT(6)]
-        if self.n_limit_rows:
-            cones.append(clarabel.NonnegativeConeT(self.n_limit_rows))
+        cones = linear_cones(self.n_limit_rows)
         blocks = {"equilibrium": (slice(0, 6), np.arange(6))}
         row = 6
         for lim in self.limits:

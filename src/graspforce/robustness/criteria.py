@@ -51,7 +51,9 @@ from scipy import sparse
 from ..checks import check_vector
 from ..conic_form import (
     equilibrium_rows,
+    friction_cones,
     friction_rows,
+    linear_cones,
     map_status,
     normal_selector,
     settings,
@@ -193,12 +195,7 @@ class GripCriterion:
         A[r_cap:r_soc, ma] = -caps[self.active]
         self._A = A
         self._b = np.zeros(nrows)  # the caps' b is 0; the other blocks are set per sample
-        cones: list[Any] = [clarabel.ZeroConeT(6)]
-        if n_up + n_lo + na:
-            cones.append(clarabel.NonnegativeConeT(n_up + n_lo + na))
-        for i in self.active:
-            cones.append(clarabel.SecondOrderConeT(int(p.sizes[i])))
-        self._cones = cones
+        self._cones = linear_cones(n_up + n_lo + na) + friction_cones(p.sizes[self.active])
         q = np.zeros(nx)
         q[-1] = 1.0
         self._q = q
