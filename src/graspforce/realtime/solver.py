@@ -22,7 +22,6 @@ from ..errors import DimensionError, InputError
 from ..problem import TOLERANCES, ForceProblem, Solution
 from . import kernel as K
 from .certificate import KernelDuals, LazySolution, pick_ray
-from .members import solve_members
 from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
@@ -318,20 +317,37 @@ class RealtimeSolver:
 
     def _run_once(self, g: np.ndarray, lam: np.ndarray) -> None:
         K.solve_one(g, self._cf, self._ci, self._wf, self._wi, lam, self.max_iter, self._info)
-        self._solve_members(g[None, :], lam[None, :])
+        ray = np.empty(self._w.size)
+        S, bconst, certs, _ = self._ray_data
+        pick_ray(g, S, bconst, certs, 0, ray)  # compile (or load) the ray pick too
 
     def _solve_members(self, gs: np.ndarray, lams: np.ndarray):
-        """The compiled batch loop (:mod:`.members`): codes, iterations, per-member duals
-        (kernel multipliers of optimal members, rays of infeasible ones) and ray flags."""
+        """Solve the loads gs (n, 6) in order into lams (n, m), each warm-started from the
+        previous answer, keeping what each member's certificate needs before the next load
+        overwrites the kernel's scratch: the multipliers w of an optimal member, the exact
+        Farkas ray of an infeasible one (has_ray 1; 0 when none is stored, e.g. outside
+        range(G)).  Returns (codes, iterations, duals (n, rank + q), has_ray).
+
+        A Python loop over the compiled per-load call rather than one compiled loop: a
+        compiled caller in this file would keep a stale copy of the kernel in numba's cache
+        when only kernel.py changes (numba does not track other files).
+        """
         n = gs.shape[0]
         codes = np.zeros(n, dtype=np.int64)
         iters = np.zeros(n, dtype=np.int64)
         duals = np.zeros((n, self._w.size))
         has_ray = np.zeros(n, dtype=np.int64)
-        solve_members(
-            gs, self._cf, self._ci, self._wf, self._wi, lams, self.max_iter, codes, iters,
-            duals, has_ray, self._w, self._ray_data, self._info,
-        )  # fmt: skip
+        cf, ci, wf, wi = self._kargs
+        S, bconst, certs, has_cert = self._ray_data
+        w, info, maxit = self._w, self._info, self.max_iter
+        for t in range(n):
+            code = _solve_one(gs[t], cf, ci, wf, wi, lams[t], maxit, info)
+            codes[t] = code
+            iters[t] = int(info[0])
+            if code == K.OPTIMAL:
+                duals[t] = w
+            elif code == K.INFEASIBLE:
+                has_ray[t] = pick_ray(gs[t], S, bconst, certs, int(has_cert[0]), duals[t])
         return codes, iters, duals, has_ray
 
     def reset(self) -> None:
@@ -472,7 +488,7 @@ class RealtimeSolver:
         return self._solution(g, lam, code, self._info, elapsed)
 
     def solve_batch(self, wrenches: object) -> list[Solution]:
-        """Solve many loads (n, 6) in one compiled call, in order, each warm-started.
+        """Solve many loads (n, 6) in order, each warm-started from the previous answer.
 
         Each member keeps its own kernel multipliers (or, when infeasible, its Farkas ray), so
         its ``certificate`` is built lazily from the kernel's duals as for :meth:`solve`.
