@@ -1,11 +1,14 @@
 """RealtimeSolver: one grasp, a stream of loads, the exact optimum of ``socp`` per load.
 
-Set-up (once per grasp) flattens the problem into the kernel's buffers (see
-:mod:`graspforce.realtime.kernel` for the algorithm) and runs the compiled kernel once so the
-first real solve is fast.  A solve is then: check the wrench, one kernel call (the whole
-Newton loop, no heap allocation), wrap the answer.  When the fast path does not converge or
+Set-up (once per grasp) flattens the problem's conic form (:mod:`graspforce.conic_form`: G,
+the torque rows with their masks and scaling, f_min, the cones' mu and 1/mu_t; the one place a
+constraint is written) into the kernel's buffers (see :mod:`graspforce.realtime.kernel` for the
+algorithm) and runs the compiled kernel once so the first real solve is fast.  A solve is
+then: check the wrench, one kernel call (the whole Newton loop, no heap allocation), wrap the
+answer.  When the fast path does not converge or
 its answer fails the exact-constraint check, the solver falls back to ``socp`` and records it
-(``info["fallback"] = True``, ``stats["fallback"]``).
+(``info["fallback"] = True``, ``stats["fallback"]``).  Every answer's ``certificate`` (kernel
+duals; the Farkas ray when infeasible) is built on first access (:mod:`.certificate`).
 """
 
 from __future__ import annotations
