@@ -83,3 +83,24 @@ def test_bad_floor(floor):
     model = GraspModel.from_problem(q, w)
     with pytest.raises(InputError, match="floor"):
         GripCriterion(model, gf.solve(q, w).normal_forces, floor=floor)
+
+
+@pytest.mark.parametrize(
+    ("arg", "value", "exc"),
+    [
+        (0, np.zeros((5, 45)), DimensionError),
+        (0, "G", InputError),
+        (1, np.zeros((45, 3)), DimensionError),
+        (2, np.ones(3), DimensionError),
+        (4, [0, 0, -1.0], DimensionError),
+        (4, [0, 0, np.nan, 0, 0, 0], InputError),
+    ],
+)
+def test_bad_sample_arrays(arg, value, exc):
+    q, w = _limited_cylinder()
+    model = GraspModel.from_problem(q, w)
+    crit = GripCriterion(model, gf.solve(q, w).normal_forces)
+    args = [q.G, q.jacobian, q.mu, np.full(q.n_contacts, np.nan), w]
+    args[arg] = value
+    with pytest.raises(exc):
+        crit.factor(*args)

@@ -48,7 +48,7 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..checks import check_vector
+from ..checks import check_matrix, check_vector
 from ..conic_form import (
     equilibrium_rows,
     friction_cones,
@@ -227,10 +227,25 @@ class GripCriterion:
         D = cone_scaling([p.models[i] for i in act], mu[act], tors[act])
         A[r_soc + np.arange(ma), np.arange(ma)] = friction_rows(D).diagonal()
 
+    def _checked(self, G, J, mu, tors, g):
+        """The sample's arrays as float64 of the problem's shapes (InputError/DimensionError
+        otherwise); the sampler's own arrays pass through after a shape test."""
+        p = self.model.problem
+        m, nc = p.n_vars, p.n_contacts
+        G = check_matrix("perturbed G (6 x m)", G, (6, m))
+        if J is not None:
+            J = check_matrix("perturbed jacobian (m x k)", J, (m, p.n_joints))
+        mu = check_vector("perturbed friction mu", mu, nc)
+        tors = check_vector("perturbed torsion mu_t [m]", tors, nc, finite=False)  # NaN: hard
+        g = check_vector("load g (6 numbers [N, N m])", g, 6)
+        return G, J, mu, tors, g
+
     def factor(
         self, G: np.ndarray, J: np.ndarray | None, mu: np.ndarray, tors: np.ndarray, g: np.ndarray
     ) -> tuple[float, str]:
-        """(S_grip, Clarabel status) for one perturbed grasp (G (6, m), J (m, k), mu, mu_t)."""
+        """(S_grip, Clarabel status) for one perturbed grasp: G (6, m), J (m, k) or None,
+        mu (n_c,), mu_t (n_c,) [m], the load g (6,) [N, N m]."""
+        G, J, mu, tors, g = self._checked(G, J, mu, tors, g)
         self._fill(G, J, mu, tors, g)
         data = self._A[self._ri, self._ci]
         if self._solver is None:
