@@ -297,3 +297,21 @@ def test_unknown_realtime_option():
 
 def test_an_empty_batch_is_empty():
     assert RealtimeSolver(rt_problem(4, "hard", seed=3)).solve_batch(np.zeros((0, 6))) == []
+
+
+@pytest.mark.parametrize("model", ["hard", "soft"])
+def test_paper_sweep_batch_members_all_certify(model):
+    """The tripod's load sweep (every 10th load, through solve_batch): every optimal member's
+    kernel certificate holds and every infeasible one carries a ray that proves it."""
+    sc = gf.scenarios.paper_grasp("tripod", model=model)
+    p, loads = sc.problem, gf.scenarios.loads("tripod")[::10]
+    sols = RealtimeSolver(p).solve_batch(loads)
+    n_inf = 0
+    for g, s in zip(loads, sols):
+        if s.found:
+            assert s.certificate.holds
+        else:
+            assert s.status == "infeasible"
+            n_inf += 1
+            assert_certifies(p, g, s.certificate)
+    assert n_inf > 0
