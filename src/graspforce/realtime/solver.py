@@ -24,7 +24,7 @@ from ..conic_form import ConicForm
 from ..errors import DimensionError, InputError
 from ..problem import TOLERANCES, ForceProblem, Solution
 from . import kernel as K
-from .certificate import KernelDuals, LazySolution, pick_ray
+from .certificate import KernelDuals, LazySolution, optimal_solution, pick_ray
 from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
@@ -538,20 +538,10 @@ class RealtimeSolver:
         if code == K.BAD_INPUT:
             raise InputError(f"wrench must contain only finite numbers, got {g.tolist()!r}")
         if code == K.OPTIMAL:
-            sol = LazySolution(
-                p,
-                g,
-                lam,
-                "optimal",
-                "realtime",
-                objective=float(info[2]),  # |lambda|^2, summed by the kernel's check
-                solve_time=elapsed,
-                iterations=int(info[0]),
-                info={"fallback": False},
-            )
             w = self._w.copy() if w is None else w
-            sol.__dict__["_make_certificate"] = lambda: self._duals.certificate(g, lam, w)
-            return sol
+            make = lambda: self._duals.certificate(g, lam, w)  # noqa: E731
+            # |lambda|^2 summed by the kernel's check
+            return optimal_solution(p, g, lam, float(info[2]), elapsed, int(info[0]), make)
         if code in (K.INFEASIBLE, K.OUTSIDE_RANGE):
             self.stats["infeasible"] += 1
             extra: dict[str, Any] = {"fallback": False, "reason": _REASON[code]}
