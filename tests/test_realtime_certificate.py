@@ -315,3 +315,23 @@ def test_paper_sweep_batch_members_all_certify(model):
             n_inf += 1
             assert_certifies(p, g, s.certificate)
     assert n_inf > 0
+
+
+def test_fast_optimal_solution_has_every_field_of_the_dataclass():
+    """optimal_solution bypasses Solution.__init__ for speed: a field added to Solution later
+    must be set there too, or this fails."""
+    import dataclasses
+
+    from graspforce.realtime.certificate import LazySolution, optimal_solution
+
+    p = gf.ForceProblem(gf.scenarios.paper_grasp("tip", "hard").grasp)
+    g = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+    lam = np.zeros(p.G.shape[1])
+    fast = optimal_solution(p, g, lam, 0.0, 1e-6, 3, lambda: None)
+    slow = LazySolution(p, g, lam, "optimal", "realtime", 0.0, 1e-6, 3, {"fallback": False})
+    for f in dataclasses.fields(gf.Solution):
+        a, b = getattr(fast, f.name), getattr(slow, f.name)
+        if isinstance(a, np.ndarray):
+            assert np.array_equal(a, b), f.name
+        else:
+            assert a == b or (a is None and b is None), f.name
