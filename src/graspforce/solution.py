@@ -182,9 +182,9 @@ class Certificate:
     ) -> Certificate:
         """The certificate of ``forces`` with multipliers recovered from the primal alone.
 
-        For a method without duals (``nonlinear``, ``rnn``, ``LearnedSolver``, ``solve_batch``
-        members): the active set is read off lambda (torque rows and normal limits near their
-        bound, contacts on their cone boundary, contacts at the apex) and the stationarity
+        For a method without duals (``nonlinear``, ``rnn``, ``LearnedSolver``, or any answer
+        a user has): the active set is read off lambda (torque rows and normal limits near
+        their bound, contacts on their cone boundary, contacts at the apex) and the stationarity
         equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z restricted by
         complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0, -u_1:) on its
         boundary at u = D_i lambda_i, free at the apex), is solved by weighted least squares
