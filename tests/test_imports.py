@@ -111,7 +111,7 @@ def test_detector_finds_a_cycle():
 def test_core_imports_no_solver():
     g = _graph()
     core = ["graspforce.contact", "graspforce.grasp", "graspforce.problem", "graspforce.solution",
-            "graspforce.kkt"]  # fmt: skip
+            "graspforce.kkt", "graspforce.multipliers"]  # fmt: skip
     for name in core:
         upward = {t for t in g[name] if t.startswith(("graspforce.solvers", "graspforce.analysis",
                                                        "graspforce.conic_form"))}  # fmt: skip
