@@ -11,7 +11,11 @@ TRUE friction mu_i' (not divided by the safety factor eta), load g' (see settlin
 
 with caps c_i = max(f_i*, f_floor).  The grasp holds at grip factor kappa iff S_grip <= kappa.
 A convex SOCP in (lambda, s) solved with Clarabel; its sparsity is the same for every sample,
-so one solver is built per grasp and only A's values and b are updated per sample.  Contacts
+so one solver is built per grasp and only A's values and b are updated per sample.  The rows
+are conic_form's, built by its raw-array builders on each sample's G', J', mu'
+(:func:`graspforce.conic_form.equilibrium_rows`, ``torque_rows`` (each row scaled to unit
+1-norm, as for every method; only joints some active contact moves), ``normal_selector``
+for the caps, ``friction_rows``), so a constraint is written in one place.  Contacts
 with c_i = 0 (planned released, f_i* <= 1e-6 max_j f_j*, and no floor) may not push at all:
 they are left out.  S_grip = inf when no factor suffices (e.g. torque limits, or a load the
 remaining contacts cannot resist).
@@ -44,7 +48,18 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import map_status, settings, status_name
+from ..checks import check_matrix, check_vector
+from ..conic_form import (
+    equilibrium_rows,
+    friction_cones,
+    friction_rows,
+    linear_cones,
+    map_status,
+    normal_selector,
+    settings,
+    status_name,
+    torque_rows,
+)
 from ..contact import Contact, cone_scaling
 from ..errors import InputError
 from ..grasp import Grasp, left_singular_vectors
@@ -112,8 +127,11 @@ class GripCriterion:
         self, model: GraspModel, planned_normals: np.ndarray, floor: float = 0.0, **options: Any
     ) -> None:
         p = model.problem
-        f = np.asarray(planned_normals, float)
-        floor = float(floor)
+        f = check_vector("planned normal forces [N]", planned_normals, p.n_contacts)
+        try:
+            floor = float(floor)
+        except (TypeError, ValueError) as e:
+            raise InputError(f"release floor must be a number >= 0 [N], got {floor!r}") from e
         if not np.isfinite(floor) or floor < 0:
             raise InputError(f"release floor must be finite and >= 0 [N], got {floor!r}")
         released = f <= RELEASED * max(float(f.max()), 1e-300)
@@ -171,22 +189,13 @@ class GripCriterion:
         indptr = np.concatenate([[0], np.cumsum(np.bincount(cc, minlength=nx))])
         self._indptr = indptr
         A = np.zeros((nrows, nx))
-        for a in range(na):
-            A[r_cap + a, local_off[a]] = 1.0
-            A[r_cap + a, ma] = -caps[self.active[a]]
+        # caps: the rows e_n^T lambda_i <= c_i s (conic_form's normal-force selector, with the
+        # bound moved into the variable s's column)
+        A[r_cap:r_soc, :ma] = normal_selector(local_off[:-1], np.arange(na), ma).toarray()
+        A[r_cap:r_soc, ma] = -caps[self.active]
         self._A = A
-        b = np.zeros(nrows)
-        if n_up:
-            b[r_up:r_lo] = p.torque_upper[rows_up]
-        if n_lo:
-            b[r_lo:r_cap] = -p.torque_lower[rows_lo]
-        self._b = b
-        cones: list[Any] = [clarabel.ZeroConeT(6)]
-        if n_up + n_lo + na:
-            cones.append(clarabel.NonnegativeConeT(n_up + n_lo + na))
-        for i in self.active:
-            cones.append(clarabel.SecondOrderConeT(int(p.sizes[i])))
-        self._cones = cones
+        self._b = np.zeros(nrows)  # the caps' b is 0; the other blocks are set per sample
+        self._cones = linear_cones(n_up + n_lo + na) + friction_cones(p.sizes[self.active])
         q = np.zeros(nx)
         q[-1] = 1.0
         self._q = q
@@ -203,22 +212,40 @@ class GripCriterion:
         A, b = self._A, self._b
         ma = self.cols.size
         r_up, r_lo, r_cap, r_soc = self._r
-        A[:6, :ma] = G[:, self.cols]
-        b[:6] = -g
+        A[:6, :ma], b[:6] = equilibrium_rows(G[:, self.cols], g)
         if J is not None and (self.rows_up.size or self.rows_lo.size):
-            Ja = J[self.cols]
+            Ja = J[self.cols]  # the active contacts' rows (the others push nothing)
             if self.rows_up.size:
-                A[r_up:r_lo, :ma] = Ja[:, self.rows_up].T
+                A[r_up:r_lo, :ma], b[r_up:r_lo], _ = torque_rows(
+                    Ja, p.torque_upper, 1.0, self.rows_up
+                )
             if self.rows_lo.size:
-                A[r_lo:r_cap, :ma] = -Ja[:, self.rows_lo].T
+                A[r_lo:r_cap, :ma], b[r_lo:r_cap], _ = torque_rows(
+                    Ja, p.torque_lower, -1.0, self.rows_lo
+                )
         act = self.active  # the exact cones at the true friction: -D lambda + s in SOC
         D = cone_scaling([p.models[i] for i in act], mu[act], tors[act])
-        A[r_soc + np.arange(ma), np.arange(ma)] = -D
+        A[r_soc + np.arange(ma), np.arange(ma)] = friction_rows(D).diagonal()
+
+    def _checked(self, G, J, mu, tors, g):
+        """The sample's arrays as float64 of the problem's shapes (InputError/DimensionError
+        otherwise); the sampler's own arrays pass through after a shape test."""
+        p = self.model.problem
+        m, nc = p.n_vars, p.n_contacts
+        G = check_matrix("perturbed G (6 x m)", G, (6, m))
+        if J is not None:
+            J = check_matrix("perturbed jacobian (m x k)", J, (m, p.n_joints))
+        mu = check_vector("perturbed friction mu", mu, nc)
+        tors = check_vector("perturbed torsion mu_t [m]", tors, nc, finite=False)  # NaN: hard
+        g = check_vector("load g (6 numbers [N, N m])", g, 6)
+        return G, J, mu, tors, g
 
     def factor(
         self, G: np.ndarray, J: np.ndarray | None, mu: np.ndarray, tors: np.ndarray, g: np.ndarray
     ) -> tuple[float, str]:
-        """(S_grip, Clarabel status) for one perturbed grasp (G (6, m), J (m, k), mu, mu_t)."""
+        """(S_grip, Clarabel status) for one perturbed grasp: G (6, m), J (m, k) or None,
+        mu (n_c,), mu_t (n_c,) [m], the load g (6,) [N, N m]."""
+        G, J, mu, tors, g = self._checked(G, J, mu, tors, g)
         self._fill(G, J, mu, tors, g)
         data = self._A[self._ri, self._ci]
         if self._solver is None:
