@@ -20,9 +20,17 @@ checks it against the exact cones all the same).
 The HiGHS model is built once per (problem, segments); a new load only changes the bounds
 of the six equilibrium rows.  An LP's optimum need not be unique, and a simplex solver
 warm-started from the previous basis may return a different optimal vertex than a cold
-start, so before every solve the solution and basis are cleared (``Highs.clearSolver``):
-the answer for a load does not depend on which loads were solved before.  The answer is
-moved onto the equilibrium plane exactly (lambda <- lambda - G^+(G lambda + g)).
+start, so the answer for a load must not depend on which loads were solved before.  Every
+solve therefore starts from one fixed basis: the optimal basis of a reference load solved
+once at set-up (g_ref = -G lambda_ref, lambda_ref one unit normal force per contact, scaled
+to meet the torque limits; it depends on the problem only).  The solution is cleared
+(``Highs.clearSolver``) and that basis set before every run: the same load gives the same
+vertex whatever came before, and the simplex starts near the optimum (measured on the
+paper's cylinder grasp: 33-83 instead of 100-173 iterations, 1.3-2.3x faster).  When the
+reference LP has no optimal basis (torque limits or f_min exclude it), every solve is a
+cold start, and so is a run that the warm start leaves undecided (neither optimal nor
+infeasible: seen as HiGHS status "Unknown" on some infeasible loads).  The answer is moved onto the equilibrium plane exactly
+(lambda <- lambda - G^+(G lambda + g)).
 """
 
 from __future__ import annotations
@@ -193,6 +201,54 @@ class LinearSolver(MethodSolver):
         self._rows = _Rows(6, self.n_faces, form.n_limit_rows)
         self._highs = _highs_model(problem, A, self._rows, _time_limit(time_limit))
         self._face_owner = _face_owner(problem, F)
+        self._basis = None  # no warm start while the reference basis is computed
+        self._basis = self._reference_basis()
+
+    def _reference_basis(self) -> Any:
+        """The optimal basis at the reference load (module docstring), or None.
+
+        lambda_ref = t e_n per contact, t <= 1 the largest that meets every limit row
+        A lambda <= b (f_min rows then ask t >= f_min; if no t fits, there is no reference).
+        """
+        p, form = self.problem, self.form
+        lam = np.zeros(p.n_vars)
+        lam[p.normal_index] = 1.0
+        t = 1.0
+        if form.n_limit_rows:
+            a = form.limit_A @ lam
+            b = form.limit_b
+            pos = a > 0
+            if np.any(pos):
+                t = min(t, float((b[pos] / a[pos]).min()))
+            if not np.all(b[~pos] >= a[~pos] * t - 1e-12) or not t > 0:
+                return None
+        g_ref = -(p.G @ (t * lam))
+        if self._run(g_ref)[0] != "optimal":
+            return None
+        return self._highs.getBasis()
+
+    def _run(self, g: np.ndarray) -> tuple[str, Any, float]:
+        """One HiGHS run for load g [N, N m] from the fixed basis (or cold): (status,
+        HiGHS model status, the scale sigma the LP was solved in)."""
+        p, h, r = self.problem, self._highs, self._rows
+        sigma = load_scale(p, g)
+        sigma = sigma if sigma > 0 else 1.0
+        lower = np.concatenate([-g, np.zeros(r.faces), np.full(r.limits, -_INF)]) / sigma
+        upper = np.concatenate([-g, np.full(r.faces, _INF), self.form.limit_b]) / sigma
+        h.changeRowsBounds(r.total, r.all, lower, upper)
+        for warm in (True, False) if self._basis is not None else (False,):
+            h.clearSolver()  # no solution or basis of an earlier load carries over
+            if warm:
+                h.setBasis(self._basis)  # the fixed reference basis (module docstring)
+            try:
+                h.run()
+            except Exception as e:  # pragma: no cover - HiGHS raising is a backend fault
+                raise SolverError(f"HiGHS failed: {e}") from e
+            model_status = h.getModelStatus()
+            status = map_highs_status(model_status)
+            if status in ("optimal", "infeasible"):
+                break  # else (seen: "Unknown" on an infeasible load) a cold start decides
+        return status, model_status, sigma
 
     def _solve(self, g: np.ndarray) -> RawResult:
         p, h = self.problem, self._highs
@@ -200,18 +256,7 @@ class LinearSolver(MethodSolver):
         if sigma == 0.0 and self.form.zero_is_feasible():
             lam = np.zeros(p.n_vars)
             return lam, "optimal", 0, {"solver_status": "zero load"}, self._certify(g, lam, None)
-        sigma = sigma if sigma > 0 else 1.0
-        r = self._rows
-        lower = np.concatenate([-g, np.zeros(r.faces), np.full(r.limits, -_INF)]) / sigma
-        upper = np.concatenate([-g, np.full(r.faces, _INF), self.form.limit_b]) / sigma
-        h.changeRowsBounds(r.total, r.all, lower, upper)
-        h.clearSolver()  # cold start: the answer must not depend on earlier loads
-        try:
-            h.run()
-        except Exception as e:  # pragma: no cover - HiGHS raising is a backend fault
-            raise SolverError(f"HiGHS failed: {e}") from e
-        model_status = h.getModelStatus()
-        status = map_highs_status(model_status)
+        status, model_status, sigma = self._run(g)
         hinfo = h.getInfo()
         iterations = int(max(hinfo.simplex_iteration_count, hinfo.ipm_iteration_count, 0))
         info: dict[str, Any] = {
@@ -220,8 +265,9 @@ class LinearSolver(MethodSolver):
             "faces": self.n_faces,
         }
         if iterations == 0 and status == "optimal":
-            # HiGHS's presolve reduced the LP to nothing: no simplex iteration was needed
-            info["solved_by"] = "presolve"
+            # no simplex iteration was needed: the reference basis was already optimal, or
+            # (cold start) HiGHS's presolve reduced the LP to nothing
+            info["solved_by"] = "reference basis" if self._basis is not None else "presolve"
         if status == "infeasible":
             return None, status, iterations, info, self._ray(g)
         if status != "optimal":
