@@ -29,8 +29,8 @@ vertex whatever came before, and the simplex starts near the optimum (measured o
 paper's cylinder grasp: 33-83 instead of 100-173 iterations, 1.3-2.3x faster).  When the
 reference LP has no optimal basis (torque limits or f_min exclude it), every solve is a
 cold start, and so is a run that the warm start leaves undecided (neither optimal nor
-infeasible: seen as HiGHS status "Unknown" on some infeasible loads).  The answer is moved onto the equilibrium plane exactly
-(lambda <- lambda - G^+(G lambda + g)).
+infeasible: seen as HiGHS status "Unknown" on some infeasible loads).  The answer is
+moved onto the equilibrium plane exactly (lambda <- lambda - G^+(G lambda + g)).
 """
 
 from __future__ import annotations
