@@ -30,10 +30,12 @@ with sigma from the affine step's gap reduction (Mehrotra's rule, cubed, with a 
     (H + J^T diag(z / h) J) dgamma = -r_d - J^T (r_c / h),
 
 with the exact Lagrangian Hessian H = 2 Q + sum_i z_i B_t,i^T (I - u_i u_i^T) B_t,i / r_i
-(u_i = x_tan,i / r_i, r_i the smoothed radius), assembled for all contacts at once (no
-Python loop over contacts).  The step length is 0.99 of the largest step that keeps z > 0
-and every constraint h > 0 (exact for the cones: a quadratic in the step per contact),
-backtracked until the KKT residual norm decreases.
+(u_i = x_tan,i / r_i, r_i the smoothed radius).  The step length is 0.99 of the largest
+step that keeps z > 0 and every constraint h > 0 (exact for the cones: a quadratic in the
+step per contact), backtracked until the KKT residual norm decreases.
+
+The loop runs compiled (solvers/_ipm_kernel.py, numba: BLAS products, a LAPACK Cholesky
+factorisation), one call per phase; this module sets it up and reads its verdict.
 
 Stopping rule (its own): dual residual ||grad f - J^T z||_inf and gap h^T z below ``tol``
 (scaled units); or ``max_iter`` iterations; or a failed line search / factorisation.  The
@@ -42,16 +44,13 @@ answer is only a candidate: ``nonlinear`` polishes it on the exact cones and cer
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dpotrf, dpotrs
+
+from ._ipm_kernel import CODES, newton_loop
 
 __all__ = ["ConeNLP", "IPMResult", "interior_point"]
-
-_SIGMA_MIN = 0.1
-
 
 @dataclass
 class IPMResult:
@@ -85,13 +84,21 @@ class ConeNLP:
         LN: np.ndarray,
     ) -> None:
         m, self.d = B.shape
-        self.B, self.Q, self.LN = B, Q, LN
+        self.B = np.ascontiguousarray(B, dtype=float)
+        self.Q = Q
+        self.Q2 = np.ascontiguousarray(2.0 * Q, dtype=float)
+        self.LN = np.ascontiguousarray(LN, dtype=float).reshape(-1, self.d)
         self.nc = normal.size
-        self.normal = normal
+        self.normal = np.ascontiguousarray(normal, dtype=np.int64)
         tan = np.ones(m, dtype=bool)
         tan[normal] = False
-        self.tan_idx = np.nonzero(tan)[0]
+        self.tan_idx = np.nonzero(tan)[0].astype(np.int64)
         self.tan_owner = owner[self.tan_idx]
+        # contact i's tangential rows are tan_idx[tan_ptr[i]:tan_ptr[i + 1]] (owner sorted)
+        if np.any(np.diff(self.tan_owner) < 0):
+            raise ValueError("ConeNLP needs the force components grouped by contact")
+        counts = np.bincount(self.tan_owner, minlength=self.nc)
+        self.tan_ptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         self.Bt = B[self.tan_idx]  # tangential rows (n_t, d)
         self.Bn = B[normal]  # normal rows (n_c, d)
         # per-contact sums over tangential components as a small dense product (faster
@@ -117,52 +124,6 @@ class ConeNLP:
             return np.concatenate([hc, self.LN @ gamma - lb]), np.vstack([Jc, self.LN]), u, r
         return hc, Jc, u, r
 
-    def max_step(
-        self,
-        gamma: np.ndarray,
-        dg: np.ndarray,
-        x0: np.ndarray,
-        shift: float,
-        dshift: float,
-        hv: np.ndarray,
-        dh_lin: np.ndarray,
-        eps: float,
-    ) -> float:
-        """The largest a keeping every constraint >= 0 along gamma + a dg (exact for cones).
-
-        Cone i (shifted by the phase-1 variable t): (n + a dn)^2 = ||w + a dw||^2 + eps^2 with
-        n = x_n + t, w = x_tan, a quadratic in a whose first positive root (before n + a dn
-        reaches 0) is the boundary; the linear rows (the tail of ``hv``, ``dh_lin``) exactly.
-        """
-        x = x0 + self.B @ gamma
-        dx = self.B @ dg
-        n, dn = x[self.normal] + shift, dx[self.normal] + dshift
-        w, dw = x[self.tan_idx], dx[self.tan_idx]
-        agg = self.agg
-        A = dn * dn - agg @ (dw * dw)
-        Bc = n * dn - agg @ (w * dw)
-        C = n * n - agg @ (w * w) - eps * eps
-        # the first positive root of A a^2 + 2 Bc a + C (C > 0 at a strictly feasible
-        # point), in the cancellation-free form a = C / (-Bc + sqrt(Bc^2 - A C)): one
-        # exists iff the discriminant is >= 0 and that denominator > 0 (A < 0; or A >= 0
-        # with Bc < 0), and it is then the smaller positive root
-        disc = Bc * Bc - A * C
-        den = np.sqrt(np.maximum(disc, 0.0)) - Bc
-        ok = (disc >= 0.0) & (den > 0.0)
-        a = float((C[ok] / den[ok]).min()) if ok.any() else np.inf
-        k = self.nc
-        if hv.size > k:
-            a = min(a, _max_step(hv[k:], dh_lin[k:]))
-        return a
-
-    def cone_hessian(self, zc: np.ndarray, u: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """sum_i zc_i B_t,i^T (I - u_i u_i^T) B_t,i / r_i (d, d), all contacts at once."""
-        w = (zc / r)[self.tan_owner]
-        Bt = self.Bt
-        H = (Bt * w[:, None]).T @ Bt
-        V = self.agg @ (u[:, None] * Bt)  # (n_c, d): u_i^T B_t,i
-        return H - (V * (zc / r)[:, None]).T @ V
-
 
 def _newton_loop(
     nlp: ConeNLP,
@@ -177,7 +138,7 @@ def _newton_loop(
     max_iter: int,
 ) -> tuple[np.ndarray, float | None, np.ndarray, int, str]:
     """The feasible primal-dual method (Boyd & Vandenberghe 2004, sec. 11.7) from a strictly
-    feasible point.
+    feasible point, run by the compiled loop of solvers/_ipm_kernel.py.
 
     Phase 1 (``t`` a float): minimise t s.t. h(gamma) + t >= 0, stopped as soon as t < 0
     (gamma is then strictly feasible) or at convergence (t* >= 0: no interior point).
@@ -185,73 +146,14 @@ def _newton_loop(
     Returns (gamma, t, z, iterations, message), message "feasible" / "converged" /
     "iteration limit" / "line search failed" / "singular Newton system".
     """
-    d, nc = nlp.d, nlp.nc
     phase1 = t is not None
-    n = d + 1 if phase1 else d
-    Q2 = 2.0 * nlp.Q
-
-    def residual(gm, tt, zz):
-        hv, J, u, r = nlp.h(gm, x0, lb, eps)
-        if phase1:
-            hv = hv + tt
-            J = np.hstack([J, np.ones((J.shape[0], 1))])
-            grad = np.zeros(n)
-            grad[d] = 1.0
-        else:
-            grad = Q2 @ gm + 2.0 * q
-        return hv, J, u, r, grad - J.T @ zz
-
-    hv, J, u, r, r_d = residual(gamma, t, z)
-    k = hv.size
-    a_prev = 0.0
-    for it in range(1, max_iter + 1):
-        if phase1 and t < 0.0:
-            return gamma, t, z, it - 1, "feasible"
-        gap = float(hv @ z)
-        if np.abs(r_d).max() <= tol and gap <= tol:
-            return gamma, t, z, it - 1, "converged"
-        H = np.zeros((n, n))
-        H[:d, :d] = nlp.cone_hessian(z[:nc], u, r)
-        if not phase1:
-            H += Q2
-        M = H + (J.T * (z / hv)) @ J
-        M[np.diag_indices(n)] += 1e-12
-        # LAPACK directly: the scipy.linalg wrappers' checks cost more than the 50 x 50
-        # factorisation itself
-        fac, info = dpotrf(M, lower=False, clean=False, overwrite_a=True)
-        if info != 0:
-            return gamma, t, z, it - 1, "singular Newton system"
-
-        # Mehrotra's centring: sigma from the affine step's gap reduction
-        dv, dz = _direction(fac, J, hv, z, r_d, 0.0)
-        a = min(1.0, _max_step(z, dz))
-        lin = hv + a * (J @ dv)
-        a = min(a, _max_step(hv, J @ dv))
-        sigma = min(1.0, (max(float(lin @ (z + a * dz)), 0.0) / gap) ** 3) if gap > 0 else 0.0
-        target = (max(sigma, _SIGMA_MIN) if a_prev < 0.5 else sigma) * gap / k
-        dv, dz = _direction(fac, J, hv, z, r_d, target)
-        norm0 = math.hypot(float(np.linalg.norm(r_d)), float(np.linalg.norm(z * hv - target)))
-        a_h = nlp.max_step(
-            gamma, dv[:d], x0, t if phase1 else 0.0, dv[d] if phase1 else 0.0, hv, J @ dv, eps
-        )
-        a = min(1.0, 0.99 * _max_step(z, dz), 0.99 * a_h)
-        while True:  # backtracking: stay strictly feasible, then decrease the residual
-            g_try = gamma + a * dv[:d]
-            t_try = t + a * dv[d] if phase1 else None
-            z_try = z + a * dz
-            out = residual(g_try, t_try, z_try)
-            if np.all(out[0] > 0.0):
-                r_c = z_try * out[0] - target
-                norm = math.hypot(float(np.linalg.norm(out[4])), float(np.linalg.norm(r_c)))
-                if norm <= (1.0 - 0.01 * a) * norm0:
-                    break
-            a *= 0.5
-            if a < 1e-10:
-                return gamma, t, z, it, "line search failed"
-        gamma, t, z = g_try, t_try, z_try
-        hv, J, u, r, r_d = out
-        a_prev = a
-    return gamma, t, z, max_iter, "iteration limit"
+    g, t_end, z, iters, code = newton_loop(
+        nlp.B, np.ascontiguousarray(x0, dtype=float), nlp.normal, nlp.tan_ptr, nlp.tan_idx,
+        nlp.LN, np.ascontiguousarray(lb, dtype=float), nlp.Q2, 2.0 * q,
+        np.ascontiguousarray(gamma, dtype=float), float(t) if phase1 else 0.0, phase1,
+        np.ascontiguousarray(z, dtype=float), float(eps), float(tol), int(max_iter),
+    )  # fmt: skip
+    return g[: nlp.d], (float(t_end) if phase1 else None), z, int(iters), CODES[code]
 
 
 def interior_point(
@@ -288,18 +190,3 @@ def interior_point(
     )
     hv = nlp.h(gamma, x0, lb, eps)[0]
     return IPMResult(gamma, hv, z, iters + it2, msg == "converged", msg, t_end)
-
-
-def _direction(fac, J, hv, z, r_d, target: float) -> tuple[np.ndarray, np.ndarray]:
-    """The Newton step (dv, dz) for the centring target sigma mu (see _newton_loop)."""
-    r_c = z * hv - target
-    dv = dpotrs(fac, -r_d - J.T @ (r_c / hv), lower=False)[0]
-    return dv, -(r_c + z * (J @ dv)) / hv
-
-
-def _max_step(v: np.ndarray, dv: np.ndarray) -> float:
-    """The largest a (capped at 1e300) with v + a dv >= 0 for v > 0."""
-    neg = dv < 0
-    if not neg.any():
-        return 1e300
-    return float((-v[neg] / dv[neg]).min())
