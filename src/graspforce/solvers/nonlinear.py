@@ -556,32 +556,39 @@ class NonlinearSolver(MethodSolver):
         n_lin = E.shape[0]
         k = n_lin + sliding.size
         d = self._d
+        # the sliding contacts' rows, all at once: normal rows Bn (n_s, d), tangential rows
+        # Bt (n_st, d), agg (n_s, n_st) sums a contact's tangential components
+        sizes = p.sizes[sliding] - 1
+        t_rows = (
+            np.concatenate([np.arange(p.offsets[i] + 1, p.offsets[i + 1]) for i in sliding])
+            if sliding.size
+            else np.zeros(0, dtype=int)
+        )
+        t_owner = np.repeat(np.arange(sliding.size), sizes)
+        agg = np.zeros((sliding.size, t_rows.size))
+        agg[t_owner, np.arange(t_rows.size)] = 1.0
+        Bn, Bt = B[p.offsets[sliding]], B[t_rows]
+        C0 = np.zeros((k, d))
+        C0[:n_lin] = E
 
         def kkt(gm: np.ndarray, y: np.ndarray, estimate: bool):
             """KKT residual (rd, cval), constraint Jacobian C and Lagrangian Hessian HL."""
             x = x0 + B @ gm
-            C = np.zeros((k, d))
-            cval = np.zeros(k)
-            C[:n_lin] = E
-            cval[:n_lin] = E @ gm - e
-            curv = []
-            for j, i in enumerate(sliding):
-                o0, o1 = p.offsets[i], p.offsets[i + 1]
-                xt = x[o0 + 1 : o1]
-                nt = float(np.linalg.norm(xt))
-                if nt < 1e-12:
-                    return int(i)
-                u = xt / nt
-                Bt = B[o0 + 1 : o1]
-                C[n_lin + j] = B[o0] - u @ Bt
-                cval[n_lin + j] = x[o0] - nt
-                curv.append(Bt.T @ ((np.eye(xt.size) - np.outer(u, u)) / nt) @ Bt)
+            xt = x[t_rows]
+            nt = np.sqrt(agg @ (xt * xt))
+            if nt.size and nt.min() < 1e-12:
+                return int(sliding[int(np.argmin(nt))])
+            u = xt / nt[t_owner]
+            V = agg @ (u[:, None] * Bt)  # (n_s, d): u_i^T B_t,i
+            C = C0.copy()
+            C[n_lin:] = Bn - V
+            cval = np.concatenate([E @ gm - e, x[p.offsets[sliding]] - nt])
             gradf = 2.0 * (Q @ gm + q)
             if estimate and k:
                 y = np.linalg.lstsq(C.T, gradf, rcond=None)[0]
-            HL = 2.0 * Q
-            for j, Hj in enumerate(curv):
-                HL = HL + y[n_lin + j] * Hj
+            # sum_j y_j B_t,j^T (I - u_j u_j^T) B_t,j / ||x_t,j|| over the sliding contacts
+            w = y[n_lin:] / nt
+            HL = 2.0 * Q + (Bt * w[t_owner][:, None]).T @ Bt - (V * w[:, None]).T @ V
             rd = gradf - C.T @ y
             return np.concatenate([rd, cval]), C, HL, y
 
