@@ -2,13 +2,19 @@
 
     minimise    sum_i l_n,i                                  (sum of normal forces) [N]
     subject to  G lambda = -g                                (eq. 1)
-                F_i lambda_i >= 0  per contact               (polyhedral cone, face form, eq. 23)
+                lambda_i in the polyhedral cone of contact i (eqs. 21-23)
                 tau_L <= J^T lambda <= tau_U                 (eq. 4)
                 l_n,i >= max(0, f_min,i)                     (eq. 8 and the margin)
 
 The paper's LP objective c^T gamma is left open there; the sum of normal forces is used
-(DESIGN.md), and ``Solution.objective`` reports it (``quadratic = False``).  The variables
-are lambda itself (equivalent to gamma with lambda = -G^+ g + N gamma, and sparser).
+(DESIGN.md), and ``Solution.objective`` reports it (``quadratic = False``).
+
+Variables: the cone's edge weights (span form, eq. 21): lambda_i = T_i sigma_i, sigma_i >= 0,
+T_i's columns the n_s edges (each with normal component 1, so sum l_n = sum sigma).  The
+rows are then only the six equilibrium rows G T sigma = -g and the limit rows; the face form
+(F_i lambda_i >= 0, eq. 23: the same cone) would add a row per face (15 x 36 = 540 for the
+cylinder's soft contacts at n_s = 20), and HiGHS solved it 4-6x slower.  The faces still give
+the cone margins of the answer (``Certificate`` margins).
 
 Cones (:func:`graspforce.contact.polyhedral_faces`): HF, the polygon with n_s edges at
 angles 2 pi l / n_s on the exact cone (eq. 21), one face through each pair of neighbouring
@@ -26,7 +32,8 @@ once at set-up (g_ref = -G lambda_ref, lambda_ref one unit normal force per cont
 to meet the torque limits; it depends on the problem only).  The solution is cleared
 (``Highs.clearSolver``) and that basis set before every run: the same load gives the same
 vertex whatever came before, and the simplex starts near the optimum (measured on the
-paper's cylinder grasp: 33-83 instead of 100-173 iterations, 1.3-2.3x faster).  When the
+paper's cylinder grasp with the face form: 33-83 instead of 100-173 iterations, 1.3-2.3x
+faster).  When the
 reference LP has no optimal basis (torque limits or f_min exclude it), every solve is a
 cold start, and so is a run that the warm start leaves undecided (neither optimal nor
 infeasible: seen as HiGHS status "Unknown" on some infeasible loads).  The answer is
@@ -46,14 +53,14 @@ from scipy import sparse
 
 from ..checks import check_int, check_positive
 from ..conic_form import ConicForm, load_scale
-from ..contact import polyhedral_faces
+from ..contact import polyhedral_edges, polyhedral_faces
 from ..errors import SolverError
 from ..problem import ForceProblem
 from ..solution import Certificate
 from .base import MethodSolver, RawResult
 from .registry import register
 
-__all__ = ["LinearSolver", "face_rows", "map_highs_status"]
+__all__ = ["LinearSolver", "edge_columns", "face_rows", "map_highs_status"]
 
 _INF = highspy.kHighsInf
 
@@ -98,6 +105,16 @@ def _face_owner(problem: ForceProblem, F: sparse.csr_matrix) -> np.ndarray:
     return np.searchsorted(problem.offsets, first, side="right") - 1
 
 
+def edge_columns(problem: ForceProblem, segments: int) -> sparse.csc_matrix:
+    """Block-diagonal T = diag(T_1, ..., T_nc) (m, n_edges): lambda = T sigma, sigma >= 0."""
+    p = problem
+    blocks = []
+    for i, md in enumerate(p.models):
+        torsion = None if md == "hard" else float(p.torsion[i])
+        blocks.append(polyhedral_edges(segments, float(p.mu[i]), torsion, model=md))
+    return sparse.block_diag(blocks, format="csc")
+
+
 def _face_margins(values: np.ndarray, owner: np.ndarray, n_contacts: int) -> np.ndarray:
     """(n_c,) the smallest face value F_i lambda_i of each contact [N] (>= 0 inside)."""
     out = np.full(n_contacts, np.inf)
@@ -107,19 +124,14 @@ def _face_margins(values: np.ndarray, owner: np.ndarray, n_contacts: int) -> np.
 
 @dataclass(frozen=True)
 class _Rows:
-    """Row layout of the LP: 6 equilibrium rows, the face rows, the limit rows."""
+    """Row layout of the LP: 6 equilibrium rows, then the limit rows."""
 
     eq: int
-    faces: int
     limits: int
 
     @property
-    def faces_at(self) -> int:
-        return self.eq
-
-    @property
     def total(self) -> int:
-        return self.eq + self.faces + self.limits
+        return self.eq + self.limits
 
     @property
     def all(self) -> np.ndarray:
@@ -132,21 +144,15 @@ def _time_limit(time_limit: object) -> float | None:
 
 
 def _highs_model(
-    problem: ForceProblem, A: sparse.csc_matrix, rows: _Rows, time_limit: float | None
+    A: sparse.csc_matrix, cost: np.ndarray, rows: _Rows, time_limit: float | None
 ) -> highspy.Highs:
-    """The LP min sum l_n s.t. rows of A within bounds (set per load), l_n >= 0, in HiGHS."""
-    p, m = problem, problem.n_vars
-    cost = np.zeros(m)
-    cost[p.normal_index] = 1.0
-    col_lower = np.full(m, -_INF)
-    col_lower[p.normal_index] = (
-        0.0  # implied by the faces; kept as a bound (its dual is a cone dual)
-    )
+    """The LP min cost^T sigma s.t. rows of A within bounds (set per load), sigma >= 0."""
+    m = A.shape[1]
     lp = highspy.HighsLp()
     lp.num_col_ = m
     lp.num_row_ = rows.total
     lp.col_cost_ = cost
-    lp.col_lower_ = col_lower
+    lp.col_lower_ = np.zeros(m)
     lp.col_upper_ = np.full(m, _INF)
     lp.row_lower_ = np.zeros(rows.total)
     lp.row_upper_ = np.zeros(rows.total)
@@ -197,9 +203,13 @@ class LinearSolver(MethodSolver):
         self.form = form = ConicForm(problem)
         self._faces = F = face_rows(problem, self.segments)  # InputError for too few segments
         self.n_faces = F.shape[0]
-        A = sparse.vstack([form.equilibrium, F, form.limit_A], format="csc")
-        self._rows = _Rows(6, self.n_faces, form.n_limit_rows)
-        self._highs = _highs_model(problem, A, self._rows, _time_limit(time_limit))
+        self._edges = T = edge_columns(problem, self.segments)
+        # every contact's cone has n_s edges (polyhedral_edges), in contact order
+        self._edge_owner = np.repeat(np.arange(problem.n_contacts), self.segments)
+        A = sparse.vstack([form.equilibrium @ T, form.limit_A @ T], format="csc")
+        self._rows = _Rows(6, form.n_limit_rows)
+        cost = np.asarray(T[problem.normal_index].sum(axis=0)).ravel()  # = 1 per edge
+        self._highs = _highs_model(A, cost, self._rows, _time_limit(time_limit))
         self._face_owner = _face_owner(problem, F)
         self._basis = None  # no warm start while the reference basis is computed
         self._basis = self._reference_basis()
@@ -233,8 +243,8 @@ class LinearSolver(MethodSolver):
         p, h, r = self.problem, self._highs, self._rows
         sigma = load_scale(p, g)
         sigma = sigma if sigma > 0 else 1.0
-        lower = np.concatenate([-g, np.zeros(r.faces), np.full(r.limits, -_INF)]) / sigma
-        upper = np.concatenate([-g, np.full(r.faces, _INF), self.form.limit_b]) / sigma
+        lower = np.concatenate([-g, np.full(r.limits, -_INF)]) / sigma
+        upper = np.concatenate([-g, self.form.limit_b]) / sigma
         h.changeRowsBounds(r.total, r.all, lower, upper)
         for warm in (True, False) if self._basis is not None else (False,):
             h.clearSolver()  # no solution or basis of an earlier load carries over
@@ -263,6 +273,7 @@ class LinearSolver(MethodSolver):
             "solver_status": h.modelStatusToString(model_status),
             "segments": self.segments,
             "faces": self.n_faces,
+            "edges": self._edges.shape[1],
         }
         if iterations == 0 and status == "optimal":
             # no simplex iteration was needed: the reference basis was already optimal, or
@@ -273,36 +284,47 @@ class LinearSolver(MethodSolver):
         if status != "optimal":
             return None, status, iterations, info
         sol = h.getSolution()
-        lam = sigma * np.array(sol.col_value, dtype=float)
+        lam = sigma * (self._edges @ np.array(sol.col_value, dtype=float))
         lam -= p.pinv @ (p.G @ lam + g)
         return lam, status, iterations, info, self._certify(g, lam, sol)
 
     def _ray(self, g: np.ndarray) -> Certificate | None:
         """HiGHS's dual ray as a Farkas certificate of the LP (polyhedral cones), or None.
 
-        Its face-row part w gives cone duals F^T w; the l_n >= 0 bounds add any
-        nonnegative remainder on the normal components (e_n is in every polyhedral dual
-        cone).  The sign is the one whose bound y^T g - ... is positive.
+        Its rows give (y, nu); z = G^T y + J (nu_U - nu_L) - ... must lie in the polyhedral
+        dual cone, T_i^T z_i >= 0 per contact (the ray's reduced costs); the cone duals are
+        z moved into that cone along the normals (:meth:`_into_dual_cone`), so the
+        certificate's residual is the ray's violation.  The sign is the one that proves
+        more (smaller residual).
         """
-        p, r, F = self.problem, self._rows, self._faces
         _, has_ray, values = self._highs.getDualRay()
         if not has_ray:
             return None
         ray = np.asarray(values, dtype=float)
         best = None
         for sign in (1.0, -1.0):
-            mult = self.form.multipliers(
-                sign * np.concatenate([ray[:6], ray[r.faces_at + r.faces :]]), 1.0
-            )
-            w = np.maximum(-sign * ray[r.faces_at : r.faces_at + r.faces], 0.0)
+            mult = self.form.multipliers(sign * ray, 1.0)
             z = self._stationary_z(mult)
-            cone = F.T @ w
-            rest = np.zeros(p.n_vars)
-            rest[p.normal_index] = np.maximum((z - cone)[p.normal_index], 0.0)
-            cert = Certificate.from_ray(p, g, cone_duals=cone + rest, **mult)
+            cert = Certificate.from_ray(
+                self.problem, g, cone_duals=self._into_dual_cone(z), **mult
+            )
             if best is None or cert.dual_residual < best.dual_residual:
                 best = cert
         return best
+
+    def _into_dual_cone(self, z: np.ndarray) -> np.ndarray:
+        """z + delta_i e_n,i with the least delta_i >= 0 putting every T_i^T z_i >= 0.
+
+        Every edge has normal component 1, so adding delta to z_n,i adds delta to each of
+        contact i's edge values: the result lies in the polyhedral dual cone exactly, and
+        |result - z| is the dual-cone violation of z.
+        """
+        p = self.problem
+        low = np.full(p.n_contacts, np.inf)
+        np.minimum.at(low, self._edge_owner, self._edges.T @ z)
+        out = np.array(z, dtype=float)
+        out[p.normal_index] += np.maximum(-low, 0.0)
+        return out
 
     def _stationary_z(self, mult: dict[str, np.ndarray]) -> np.ndarray:
         """G^T y + J (nu_U - nu_L) - E^T nu_f + E^T nu_x (the z of a Farkas ray)."""
@@ -322,11 +344,13 @@ class LinearSolver(MethodSolver):
                 p, g, lam, np.zeros(6), objective="sum", margins=margins
             )
         row_dual = np.asarray(sol.row_dual, dtype=float)
-        col_dual = np.asarray(sol.col_dual, dtype=float)
-        w = np.maximum(row_dual[r.faces_at : r.faces_at + r.faces], 0.0)
-        duals = -np.concatenate([row_dual[:6], row_dual[r.faces_at + r.faces :]])
-        mult = self.form.multipliers(duals, 1.0)
-        cone = F.T @ w + col_dual  # the l_n >= 0 bounds' duals are cone duals (e_n in K*)
+        mult = self.form.multipliers(-row_dual, 1.0)
+        # the stationarity residual in lambda: c - G^T y_eq - A_lim^T y_lim (HiGHS's signs),
+        # whose edge values T^T z are HiGHS's reduced costs (>= 0 at an optimum)
+        c = np.zeros(p.n_vars)
+        c[p.normal_index] = 1.0
+        z = c - self.form.equilibrium.T @ row_dual[: r.eq] - self.form.limit_A.T @ row_dual[r.eq :]
+        cone = self._into_dual_cone(z)
         return Certificate.from_multipliers(
             p, g, lam, objective="sum", cone_duals=cone, margins=margins, **mult
         )
