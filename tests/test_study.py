@@ -100,6 +100,11 @@ def test_study_writes_every_column(tmp_path):
         ],
     )
     assert (ok["equilibrium_relative"] < 1e-7).all() and (ok["cone_margin"] > -1e-6).all()
+    # per-method solve time recorded with the rows (the study's benchmark figures)
+    by_variant = res.metadata["solve_time_by_variant_s"]
+    assert set(by_variant) == set(df["variant"])
+    np.testing.assert_allclose(sum(by_variant.values()), df["solve_time"].sum())
+    assert list(by_variant.values()) == sorted(by_variant.values(), reverse=True)
     # files left: only the result (no temporary files)
     assert sorted(os.listdir(tmp_path)) == ["results.parquet"]
 
@@ -150,6 +155,7 @@ def test_real_scenarios_subset_via_cli(tmp_path, capsys):
     assert code == 0
     text = capsys.readouterr().out
     assert "rows/s" in text and "full default study (75600 solves): not estimated" in text
+    assert "solve time by method" in text and "nonlinear" in text
     df = read_rows(out)
     assert len(df) == 2 * 2 * 7 * 2 * 3
     assert df["found"].mean() > 0.5

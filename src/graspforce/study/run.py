@@ -18,6 +18,7 @@ settings give equal rows (``solve_time`` aside).
 from __future__ import annotations
 
 import importlib
+import os
 import platform
 import sys
 import threading
@@ -333,6 +334,7 @@ def run_study(
     work = build_chunks(grid) if chunks is None else list(chunks)
     # heaviest first for load balance; results are put back in grid order below
     perm = sorted(range(len(work)), key=lambda i: -_cost(work[i]))
+    load_start = _load_average()
     t0 = time.perf_counter()
     parts_perm = map_chunks(
         solve_chunk,
@@ -363,11 +365,30 @@ def run_study(
     }
     table = to_table(parts)
     meta["rows"] = table.num_rows
+    meta["solve_time_by_variant_s"] = solve_time_by_variant(table)
+    meta["load_average"] = {"start": load_start, "end": _load_average()}
     meta["rows_per_second"] = table.num_rows / wall if wall > 0 else None
     meta["estimate_full"] = estimate_full_time(table, wall, max(n_workers, 1))
     table = to_table(parts, meta)
     path = write_parquet(table, out_dir / RESULTS_FILE) if out_dir is not None else None
     return StudyResult(table, path, wall, max(n_workers, 1), executor, meta)
+
+
+def _load_average() -> list[float] | None:
+    """The machine's 1, 5 and 15 minute load averages (None where the OS has none): a
+    timing on a shared machine means little without it."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (OSError, AttributeError):
+        return None
+
+
+def solve_time_by_variant(table: Any) -> dict[str, float]:
+    """Total ``solve_time`` [s] per method variant over the rows (summed over workers),
+    largest first."""
+    df = table.select(["variant", "solve_time"]).to_pandas()
+    sums = df.groupby("variant")["solve_time"].sum().sort_values(ascending=False)
+    return {str(k): float(v) for k, v in sums.items()}
 
 
 def _dask_workers(scheduler: str) -> int:
@@ -392,6 +413,16 @@ def summary(result: StudyResult) -> str:
         f"study: {result.n_rows} rows in {result.wall_time:.1f} s wall "
         f"({result.rows_per_second:.1f} rows/s, {result.executor})",
     ]
+    by_variant = result.metadata.get("solve_time_by_variant_s") or {}
+    total = sum(by_variant.values())
+    if total > 0:
+        lines.append(
+            f"solve time by method ({total:.1f} s summed over workers): "
+            + ", ".join(f"{k} {v:.1f} s ({v / total:.0%})" for k, v in by_variant.items())
+        )
+    load = (result.metadata.get("load_average") or {}).get("start")
+    if load:
+        lines.append("machine load average at the start (1/5/15 min): " + " ".join(map(str, load)))
     if result.path is not None:
         lines.append(f"rows written to {result.path}")
     secs = est.get("seconds", float("nan"))
