@@ -489,7 +489,9 @@ def loads(name: str, n: int = 100, gravity=None, f_max: float | None = None) -> 
     if not (np.isfinite(fm) and fm >= 0):
         raise InputError(f"f_max must be finite and >= 0 [N], got {f_max!r}")
     g = np.asarray(DEFAULT_GRAVITY[name] if gravity is None else gravity, float)
-    _, obj, _, _ = _geometry(name, default_hand().length, default_hand().breadth)
+    # the layout passed as paper_grasp passes it: one lru_cache entry, one inverse kinematics
+    hand = default_hand()
+    _, obj, _, _ = _geometry(name, hand.length, hand.breadth, _layout(name, "paper"))
     w = obj.weight(g)
     m = np.linspace(0.0, fm, n)
     out = np.tile(w, (18 * n, 1))

@@ -21,9 +21,10 @@ import importlib
 import os
 import platform
 import sys
+import tempfile
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +45,7 @@ from .grid import (
     Variant,
 )
 from .rows import empty_columns, to_table, write_parquet
+from .share import shared
 
 __all__ = [
     "Chunk",
@@ -75,6 +77,8 @@ class Chunk:
     seed: int
     study_id: str
     magnitudes: tuple[int, ...]
+    #: a directory the local workers share their scenario set-up through (study/share.py)
+    share_dir: str | None = None
 
 
 # ------------------------------------------------------------------ worker-side caches
@@ -114,21 +118,43 @@ def load_provider(path: str) -> Any:
     return obj
 
 
-def _scenario(path: str, grasp: str, model: str) -> Any:
-    key = ("scenario", path, grasp, model)
+def _setup(path: str, grasp: str, model: str, n: int, share_dir: str | None) -> tuple[Any, Any]:
+    """(scenario, the provider's raw ``loads(grasp, n)``), cached per worker thread.
+
+    With ``share_dir`` they are set up once for all local workers (study/share.py): the
+    grasp's every contact model and its loads together, since they share the expensive
+    geometry (inverse kinematics) that only the process that computed it holds.
+    """
+    key = ("setup", path, grasp, model, n)
     cache = _cache()
     if key not in cache:
-        cache[key] = load_provider(path).paper_grasp(grasp, model=model)
+        prov = load_provider(path)
+        if share_dir is None:
+            cache[key] = (prov.paper_grasp(grasp, model=model), prov.loads(grasp, n))
+        else:
+            models = (model, *(m for m in MODELS if m != model))
+            built = shared(
+                share_dir,
+                ("setup", path, grasp, n),
+                lambda: (
+                    {m: prov.paper_grasp(grasp, model=m) for m in models},
+                    prov.loads(grasp, n),
+                ),
+            )
+            for m, sc in built[0].items():
+                cache[("setup", path, grasp, m, n)] = (sc, built[1])
     return cache[key]
 
 
-def _problem(path: str, grasp: str, model: str) -> Any:
+def _problem(path: str, grasp: str, model: str, n: int, share_dir: str | None = None) -> Any:
     """The scenario's problem.  Problems hold no solver state (``get_solver`` builds a new
     solver per chunk), so threads share it without a copy."""
-    return _scenario(path, grasp, model).problem
+    return _setup(path, grasp, model, n, share_dir)[0].problem
 
 
-def _loads(path: str, grasp: str, model: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+def _loads(
+    path: str, grasp: str, model: str, n: int, share_dir: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(18, n, 6) wrenches and (18, n) applied-force magnitudes [N] of the sweep.
 
     The provider's ``loads(name, n)`` rows are direction-major (row (d-1) n + k is direction
@@ -140,8 +166,8 @@ def _loads(path: str, grasp: str, model: str, n: int) -> tuple[np.ndarray, np.nd
     if key in cache:
         return cache[key]
     prov = load_provider(path)
-    sc = _scenario(path, grasp, model)
-    W = np.asarray(prov.loads(grasp, n), dtype=float)
+    sc, raw = _setup(path, grasp, model, n, share_dir)
+    W = np.asarray(raw, dtype=float)
     if W.shape != (N_DIRECTIONS * n, 6):
         raise InputError(
             f"scenario provider loads({grasp!r}, {n}) returned shape {W.shape}, "
@@ -166,8 +192,9 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
     """Solve every load of ``chunk``; returns one column dict (see :mod:`.rows`)."""
     from ..solvers import get_solver
 
-    W, mags = _loads(chunk.scenarios, chunk.grasp, chunk.model, chunk.n_magnitudes)
-    problem = _problem(chunk.scenarios, chunk.grasp, chunk.model)
+    share = chunk.share_dir
+    W, mags = _loads(chunk.scenarios, chunk.grasp, chunk.model, chunk.n_magnitudes, share)
+    problem = _problem(chunk.scenarios, chunk.grasp, chunk.model, chunk.n_magnitudes, share)
     v = chunk.variant
     solver = get_solver(problem, v.method, **v.options)
     d = chunk.direction
@@ -251,10 +278,24 @@ def build_chunks(grid: StudyGrid) -> list[Chunk]:
 
 def _cost(c: Chunk) -> float:
     """A rough relative cost, to start the heaviest chunks first (better load balance)."""
-    size = {"tip": 1.0, "tripod": 1.5, "cylinder": 8.0}.get(c.grasp, 1.0)
-    method = {"nonlinear": 100.0, "lmi": 3.0}.get(c.variant.method, 1.0)
+    # measured mean solve times, relative (the compiled interior-point nonlinear: ~5-10x socp)
+    size = {"tip": 1.0, "tripod": 1.5, "cylinder": 4.0}.get(c.grasp, 1.0)
+    method = {"nonlinear": 8.0, "lmi": 3.0}.get(c.variant.method, 1.0)
     scale = len(c.magnitudes) * (2.0 if c.model == "soft" else 1.0)
     return size * method * scale * (1 + c.variant.segments / 10)
+
+
+def _schedule(work: list[Chunk]) -> list[int]:
+    """The order to submit chunks in: heaviest first (load balance), except that each
+    grasp's heaviest chunk goes first, so the workers start on different grasps and set
+    them up in parallel (a worker that needs a grasp another is setting up waits for it:
+    study/share.py).  Results are put back in grid order whatever the order."""
+    perm = sorted(range(len(work)), key=lambda i: -_cost(work[i]))
+    first: dict[str, int] = {}
+    for i in perm:
+        first.setdefault(work[i].grasp, i)
+    lead = set(first.values())
+    return list(first.values()) + [i for i in perm if i not in lead]
 
 
 @dataclass
@@ -332,20 +373,23 @@ def run_study(
     out_dir = ensure_writable_dir(out) if out is not None else None
     load_provider(grid.scenarios)
     work = build_chunks(grid) if chunks is None else list(chunks)
-    # heaviest first for load balance; results are put back in grid order below
-    perm = sorted(range(len(work)), key=lambda i: -_cost(work[i]))
+    perm = _schedule(work)
     load_start = _load_average()
     t0 = time.perf_counter()
-    parts_perm = map_chunks(
-        solve_chunk,
-        [work[i] for i in perm],
-        workers=max(n_workers, 1),
-        scheduler=scheduler,
-        desc="study",
-        progress=progress,
-        timeout=scheduler_timeout,
-        weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
-    )
+    with tempfile.TemporaryDirectory(prefix="graspforce-study-") as share:
+        # local processes set each grasp up once between them (study/share.py)
+        local = scheduler is None and n_workers > 1
+        todo = [replace(work[i], share_dir=share) if local else work[i] for i in perm]
+        parts_perm = map_chunks(
+            solve_chunk,
+            todo,
+            workers=max(n_workers, 1),
+            scheduler=scheduler,
+            desc="study",
+            progress=progress,
+            timeout=scheduler_timeout,
+            weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
+        )
     wall = time.perf_counter() - t0
     parts: list[Any] = [None] * len(work)
     for j, i in enumerate(perm):
