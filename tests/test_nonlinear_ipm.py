@@ -69,3 +69,28 @@ def test_unknown_algorithm_is_refused():
     problem = sc.paper_grasp("tip", "hard").problem
     with pytest.raises(InputError, match="algorithm must be one of"):
         gf.get_solver(problem, "nonlinear", algorithm="newton")
+
+
+def test_compiled_loop_is_ready_after_set_up_and_announced_when_slow(monkeypatch):
+    """A nonlinear solver's set-up loads the compiled loop (no solve pays for it); a load
+    slower than NOTICE_AFTER prints one line."""
+    import io
+
+    from graspforce.solvers import _ipm_kernel as K
+
+    gf.get_solver(sc.paper_grasp("tip", "hard").problem, "nonlinear")
+    assert K._ready and K.ensure_compiled() == 0.0
+    monkeypatch.setattr(K, "_ready", False)
+    monkeypatch.setattr(K, "NOTICE_AFTER", 0.0)
+    out = io.StringIO()
+    real = K.newton_loop
+
+    def slow(*a):  # a stand-in for a compile: the timer fires while it runs
+        import time
+
+        time.sleep(0.2)
+        return real(*a)
+
+    monkeypatch.setattr(K, "newton_loop", slow)
+    K.ensure_compiled(out)
+    assert out.getvalue().count("\n") == 1 and "compiling" in out.getvalue()

@@ -20,4 +20,7 @@ def run(args: argparse.Namespace) -> int:
 
     seconds = warmup()
     print(f"real-time kernel ready ({seconds:.1f} s)")
+    from ..solvers._ipm_kernel import ensure_compiled
+
+    print(f"nonlinear interior-point loop ready ({ensure_compiled():.1f} s)")
     return 0

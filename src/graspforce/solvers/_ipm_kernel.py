@@ -16,11 +16,13 @@ the variable t as the last of n = d + 1 unknowns: h(gamma) + t >= 0, minimise t.
 from __future__ import annotations
 
 import math
+import sys
+import threading
 
 import numpy as np
 from numba import njit
 
-__all__ = ["CODES", "newton_loop"]
+__all__ = ["CODES", "ensure_compiled", "newton_loop"]
 
 #: the kernel's return codes, as the messages of solvers/_ipm.py
 CODES = ("converged", "feasible", "iteration limit", "line search failed", "singular Newton system")
@@ -233,3 +235,50 @@ def newton_loop(
         r, rt = rt, r
         a_prev = a
     return g, t, z, max_iter, _LIMIT
+
+
+#: seconds the first load of the compiled loop may take before a notice is printed (loading
+#: numba's on-disk cache takes well under that; compiling it, after an install, ~10-30 s)
+NOTICE_AFTER = 3.0
+_ready = False
+
+
+def ensure_compiled(stream=None) -> float:
+    """Compile (or load from numba's cache) :func:`newton_loop` now; seconds taken.
+
+    Called when a ``nonlinear`` solver is set up, so no solve pays for it (the first
+    solve of every study worker used to include ~0.3-1.2 s of it).  When it takes longer
+    than :data:`NOTICE_AFTER` s (a compile, once per install: ``cache=True``), one line
+    on stderr says so.  Runs once per process.
+    """
+    global _ready
+    if _ready:
+        return 0.0
+    import time
+
+    out = sys.stderr if stream is None else stream
+    timer = threading.Timer(
+        NOTICE_AFTER,
+        lambda: print(
+            "graspforce: compiling the nonlinear method's interior-point loop (numba, first "
+            "use after an install; cached afterwards)",
+            file=out,
+            flush=True,
+        ),
+    )
+    timer.daemon = True
+    start = time.perf_counter()
+    timer.start()
+    try:
+        # one contact (hard), one null-space direction, no linear rows: every phase-1 and
+        # phase-2 path has the same types, so this compiles the loop for every problem
+        B = np.array([[1.0], [0.5], [0.25]])
+        args = (B, np.array([1.0, 0.0, 0.0]), np.array([0], dtype=np.int64),
+                np.array([0, 2], dtype=np.int64), np.array([1, 2], dtype=np.int64),
+                np.zeros((0, 1)), np.zeros(0), np.eye(1) * 2.0, np.zeros(1))  # fmt: skip
+        newton_loop(*args, np.zeros(1), 1.0, True, np.ones(1), 1e-3, 1e-8, 50)
+        newton_loop(*args, np.zeros(1), 0.0, False, np.ones(1), 1e-3, 1e-8, 50)
+    finally:
+        timer.cancel()
+    _ready = True
+    return time.perf_counter() - start

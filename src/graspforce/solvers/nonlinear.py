@@ -85,6 +85,7 @@ from ..errors import InputError
 from ..problem import ForceProblem
 from ..solution import Certificate
 from ._ipm import ConeNLP, interior_point
+from ._ipm_kernel import ensure_compiled
 from .base import MethodSolver, RawResult
 from .registry import register
 
@@ -215,6 +216,8 @@ class NonlinearSolver(MethodSolver):
         self._LN = self._L @ N
         self._LN0 = self._L @ p.null_space
         self._nlp = ConeNLP(self._B, self._ni, owner, self._Q, self._LN)
+        if algorithm == "interior-point" and self.polish:
+            ensure_compiled()  # set-up, not the first solve, loads the compiled loop
 
     # ------------------------------------------------------------------ pieces
     def _cone(self, x: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
