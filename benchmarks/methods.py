@@ -10,7 +10,7 @@ each scaled from the feasible load) and, when graspforce.scenarios is available,
 paper's tip / tripod / cylinder grasps with N loads evenly picked from
 ``scenarios.loads(name)``, hard and soft.
 Per case and method: median and p99 per solve [ms] (set-up excluded: solvers are built
-before timing), the ratio of medians to socp, how many loads were solved ("optimal"), and
+and solve one load, untimed, before timing), the ratio of medians to socp, how many loads were solved ("optimal"), and
 for the quadratic methods the worst relative objective gap to socp over loads both solved.
 A timing is a figure, not a test: nothing here asserts.
 """
@@ -47,6 +47,8 @@ def run_case(name: str, cases: list[tuple[gf.ForceProblem, np.ndarray]]) -> None
     total = 0
     for problem, loads in cases:
         solvers = {lb: gf.get_solver(problem, m, **o) for lb, m, o in METHODS}
+        for s in solvers.values():  # untimed first solve: lazy imports and caches load
+            s.solve(loads[0])
         for g in loads:
             total += 1
             ref = None

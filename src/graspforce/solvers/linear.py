@@ -211,6 +211,9 @@ class LinearSolver(MethodSolver):
         cost = np.asarray(T[problem.normal_index].sum(axis=0)).ravel()  # = 1 per edge
         self._highs = _highs_model(A, cost, self._rows, _time_limit(time_limit))
         self._face_owner = _face_owner(problem, F)
+        # transposes used per answer, made once (a scipy .T per solve cost ~0.1 ms each)
+        self._edges_T = T.T.tocsr()
+        self._rows_T = sparse.vstack([form.equilibrium, form.limit_A], format="csc").T.tocsr()
         self._basis = None  # no warm start while the reference basis is computed
         self._basis = self._reference_basis()
 
@@ -321,7 +324,7 @@ class LinearSolver(MethodSolver):
         """
         p = self.problem
         low = np.full(p.n_contacts, np.inf)
-        np.minimum.at(low, self._edge_owner, self._edges.T @ z)
+        np.minimum.at(low, self._edge_owner, self._edges_T @ z)
         out = np.array(z, dtype=float)
         out[p.normal_index] += np.maximum(-low, 0.0)
         return out
@@ -337,7 +340,7 @@ class LinearSolver(MethodSolver):
 
     def _certify(self, g: np.ndarray, lam: np.ndarray, sol: Any) -> Certificate:
         """The LP's certificate from HiGHS's duals (module docstring, "Certificate")."""
-        p, r, F = self.problem, self._rows, self._faces
+        p, F = self.problem, self._faces
         margins = _face_margins(F @ lam, self._face_owner, p.n_contacts)
         if sol is None:  # the zero answer: y = 0 and z = e_n prove it
             return Certificate.from_multipliers(
@@ -349,7 +352,7 @@ class LinearSolver(MethodSolver):
         # whose edge values T^T z are HiGHS's reduced costs (>= 0 at an optimum)
         c = np.zeros(p.n_vars)
         c[p.normal_index] = 1.0
-        z = c - self.form.equilibrium.T @ row_dual[: r.eq] - self.form.limit_A.T @ row_dual[r.eq :]
+        z = c - self._rows_T @ row_dual
         cone = self._into_dual_cone(z)
         return Certificate.from_multipliers(
             p, g, lam, objective="sum", cone_duals=cone, margins=margins, **mult
