@@ -9,9 +9,11 @@ Cases: K random 15-contact grasps (tests/_random_grasps.py, binding torque limit
 each scaled from the feasible load) and, when graspforce.scenarios is available, the
 paper's tip / tripod / cylinder grasps with N loads evenly picked from
 ``scenarios.loads(name)``, hard and soft.
-Per case and method: median and p99 per solve [ms] (set-up excluded: solvers are built
-and solve one load, untimed, before timing), the ratio of medians to socp, how many loads were solved ("optimal"), and
-for the quadratic methods the worst relative objective gap to socp over loads both solved.
+Per case and method (set-up excluded: solvers are built and solve one load, untimed, before
+timing): median and p99 per solve [ms] (Solution.solve_time, wall), the median thread CPU
+time of the whole ``solve()`` call [ms] (robust to a shared machine's descheduling; it also
+counts the answer's check), both as ratios to socp, how many loads were solved ("optimal"),
+and for the quadratic methods the worst relative objective gap to socp over loads both solved.
 A timing is a figure, not a test: nothing here asserts.
 """
 
@@ -19,6 +21,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import time
 
 import numpy as np
 from _common import latency_stats, random_grasp
@@ -42,6 +46,7 @@ QUADRATIC = ("nonlinear", "nonlinear-slsqp", "lmi")
 def run_case(name: str, cases: list[tuple[gf.ForceProblem, np.ndarray]]) -> None:
     """Time every method on (problem, loads) pairs; print one block."""
     times: dict[str, list[float]] = {lb: [] for lb, _, _ in METHODS}
+    cpu: dict[str, list[float]] = {lb: [] for lb, _, _ in METHODS}
     found = dict.fromkeys(times, 0)
     gaps = dict.fromkeys(times, 0.0)
     total = 0
@@ -53,7 +58,9 @@ def run_case(name: str, cases: list[tuple[gf.ForceProblem, np.ndarray]]) -> None
             total += 1
             ref = None
             for lb, _, _ in METHODS:
+                c0 = time.thread_time_ns()
                 sol = solvers[lb].solve(g)
+                cpu[lb].append((time.thread_time_ns() - c0) * 1e-9)
                 times[lb].append(sol.solve_time)
                 found[lb] += sol.found
                 if lb == "socp":
@@ -61,17 +68,20 @@ def run_case(name: str, cases: list[tuple[gf.ForceProblem, np.ndarray]]) -> None
                 elif sol.found and ref is not None and ref.found and lb in QUADRATIC:
                     gap = abs(sol.objective - ref.objective) / max(ref.objective, 1e-300)
                     gaps[lb] = max(gaps[lb], gap)
-    base = np.median(times["socp"])
-    print(f"\n{name}: {total} loads")
+    base, base_cpu = np.median(times["socp"]), np.median(cpu["socp"])
+    print(f"\n{name}: {total} loads (load average {os.getloadavg()[0]:.2f})")
     print(
-        f"  {'method':<16}{'median ms':>10}{'p99 ms':>10}{'x socp':>8}{'solved':>9}{'max gap':>10}"
+        f"  {'method':<16}{'median ms':>10}{'p99 ms':>10}{'x socp':>8}{'cpu ms':>8}{'x socp':>8}"
+        f"{'solved':>9}{'max gap':>10}"
     )
     for lb, _, _ in METHODS:
         st = latency_stats(np.array(times[lb]))
         gap = f"{gaps[lb]:.1e}" if lb in QUADRATIC else "—"
+        c = np.median(cpu[lb])
         print(
             f"  {lb:<16}{st['median_ms']:>10.3f}{st['p99_ms']:>10.3f}"
-            f"{np.median(times[lb]) / base:>8.1f}{found[lb]:>5}/{total:<4}{gap:>9}"
+            f"{np.median(times[lb]) / base:>8.1f}{c * 1e3:>8.3f}{c / base_cpu:>8.1f}"
+            f"{found[lb]:>5}/{total:<4}{gap:>9}"
         )
 
 
