@@ -94,3 +94,22 @@ def test_compiled_loop_is_ready_after_set_up_and_announced_when_slow(monkeypatch
     monkeypatch.setattr(K, "newton_loop", slow)
     K.ensure_compiled(out)
     assert out.getvalue().count("\n") == 1 and "compiling" in out.getvalue()
+
+
+def test_coarse_phase_1_changes_no_answer(monkeypatch):
+    """Phase 1 on the rounder cones (PHASE1_EPS) first, or at eps only: the same answers."""
+    from graspforce.solvers import _ipm
+
+    problem = sc.paper_grasp("cylinder", "soft").problem
+    loads = sc.loads("cylinder", n=10)[::9]
+    nl = gf.get_solver(problem, "nonlinear")
+    coarse = [nl.solve(g) for g in loads]
+    monkeypatch.setattr(_ipm, "PHASE1_EPS", 0.0)
+    fine = [nl.solve(g) for g in loads]
+    assert sum(a.status == "optimal" for a in coarse) >= 15
+    for a, b in zip(coarse, fine):
+        assert a.status == b.status
+        if a.found:
+            assert abs(a.objective - b.objective) <= 1e-9 * b.objective
+    # the coarse phase 1 takes fewer interior-point iterations in all
+    assert sum(a.iterations for a in coarse) < sum(b.iterations for b in fine)

@@ -20,6 +20,12 @@ this family), in two phases, both from gamma = 0:
             constraints, and t* is the least uniform violation)
   phase 2   minimise f s.t. h(gamma) >= 0 from phase 1's point.
 
+Phase 1 is first run on cones smoothed with PHASE1_EPS = 0.1 (> eps): sqrt(r^2 + 0.1^2) >=
+sqrt(r^2 + eps^2), so a point strictly inside those is strictly inside the eps-smoothed
+ones, and on the rounder cones the Newton steps are not cut short by the curvature near
+the apex (where released contacts sit).  Only when that finds no interior point does phase
+1 run at eps, and only its verdict (t* >= 0) calls the load infeasible.
+
 Each iteration takes the Newton step on the perturbed KKT system
 
     grad f - J^T z = 0,        z_j h_j(gamma) = sigma mu,       mu = h^T z / k
@@ -50,7 +56,13 @@ import numpy as np
 
 from ._ipm_kernel import CODES, newton_loop
 
-__all__ = ["ConeNLP", "IPMResult", "interior_point"]
+__all__ = ["PHASE1_EPS", "ConeNLP", "IPMResult", "interior_point"]
+
+#: the smoothing (scaled units) of the first phase-1 attempt: on cones this much rounder at
+#: the apex phase 1 takes longer steps (measured on the paper's cylinder: 5-8 instead of
+#: 14-24 iterations); an interior point of them is one of every finer smoothing
+PHASE1_EPS = 0.1
+
 
 @dataclass
 class IPMResult:
@@ -156,6 +168,28 @@ def _newton_loop(
     return g[: nlp.d], (float(t_end) if phase1 else None), z, int(iters), CODES[code]
 
 
+def _phase1(
+    nlp: ConeNLP,
+    x0: np.ndarray,
+    q: np.ndarray,
+    lb: np.ndarray,
+    eps: float,
+    tol: float,
+    max_iter: int,
+) -> tuple[np.ndarray | None, float, np.ndarray, int, str]:
+    """Phase 1 at smoothing ``eps`` from gamma = 0: (strictly feasible gamma or None, the
+    last t, z, iterations, the verdict when None: "infeasible" or "phase 1: ...")."""
+    k = nlp.nc + lb.size
+    h0 = nlp.h(np.zeros(nlp.d), x0, lb, eps)[0]
+    t0 = float(max(0.0, -h0.min())) + 1.0
+    gamma, t_end, z, iters, msg = _newton_loop(
+        nlp, np.zeros(nlp.d), t0, np.full(k, 1.0 / k), x0, q, lb, eps, tol, max_iter
+    )
+    if msg == "feasible" or (msg == "converged" and t_end < 0.0):
+        return gamma, t_end, z, iters, msg
+    return None, t_end, z, iters, "infeasible" if msg == "converged" else f"phase 1: {msg}"
+
+
 def interior_point(
     nlp: ConeNLP,
     x0: np.ndarray,
@@ -174,17 +208,22 @@ def interior_point(
     """
     k = nlp.nc + lb.size
     gamma = np.zeros(nlp.d)
-    h0 = nlp.h(gamma, x0, lb, eps)[0]
     iters = 0
     t_end = float("nan")
-    if not np.all(h0 > 0.0):
-        t0 = float(max(0.0, -h0.min())) + 1.0
-        gamma, t_end, z, iters, msg = _newton_loop(
-            nlp, gamma, t0, np.full(k, 1.0 / k), x0, q, lb, eps, tol, max_iter
-        )
-        if msg != "feasible" and not (msg == "converged" and t_end < 0.0):
-            bad = "infeasible" if msg == "converged" else f"phase 1: {msg}"
-            return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end)
+    if not np.all(nlp.h(gamma, x0, lb, eps)[0] > 0.0):
+        # phase 1 on the coarser cones first (module docstring): their feasible set lies
+        # inside the eps-smoothed one, so their strictly feasible point is one for eps too
+        start = None
+        if PHASE1_EPS > eps:
+            start, t_end, _, iters, _ = _phase1(nlp, x0, q, lb, PHASE1_EPS, tol, max_iter)
+            if start is not None and not np.all(nlp.h(start, x0, lb, eps)[0] > 0.0):
+                start = None  # (cannot happen in exact arithmetic; rounding: decide at eps)
+        if start is None:  # the coarse cones hold no interior point: phase 1 at eps decides
+            start, t_end, z, it1, bad = _phase1(nlp, x0, q, lb, eps, tol, max_iter)
+            iters += it1
+            if start is None:
+                return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end)
+        gamma = start
     gamma, _, z, it2, msg = _newton_loop(
         nlp, gamma, None, np.full(k, 1.0), x0, q, lb, eps, tol, max_iter
     )
