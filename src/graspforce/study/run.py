@@ -213,7 +213,7 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
             "direction": d,
             "magnitude_index": int(k),
             "magnitude": float(mags[d - 1, k]),
-            "wrench": [float(x) for x in g],
+            "wrench": np.asarray(g, dtype=float).tolist(),
             "n_contacts": int(problem.n_contacts),
         }
         try:
@@ -244,7 +244,7 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
                 solve_time=float(sol.solve_time),
                 iterations=int(sol.iterations),
                 objective=float(sol.objective),
-                forces=[float(x) for x in sol.lam],
+                forces=np.asarray(sol.lam, dtype=float).tolist(),
                 total_normal_force=float(np.sum(sol.normal_forces)),
                 equilibrium_error=r["equilibrium"],
                 equilibrium_relative=r["equilibrium_relative"],
