@@ -135,6 +135,25 @@ def _kkt_step(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(K, rhs, rcond=None)[0]
 
 
+def _multiplier_estimate(C: np.ndarray, grad: np.ndarray) -> np.ndarray:
+    """The least-squares multipliers y = argmin ||C^T y - grad|| (Newton's starting guess).
+
+    By the normal equations (C C^T) y = C grad with a Cholesky factorisation when C has
+    safely full row rank (~10x cheaper than the SVD behind lstsq at these sizes), else the
+    min-norm lstsq solution.
+    """
+    CC = C @ C.T
+    try:
+        L = np.linalg.cholesky(CC)
+    except np.linalg.LinAlgError:
+        L = None
+    if L is not None:
+        diag = np.diag(L)
+        if diag.min(initial=np.inf) ** 2 > 1e-10 * max(float(np.diag(CC).max()), 1e-300):
+            return np.linalg.solve(L.T, np.linalg.solve(L, C @ grad))
+    return np.linalg.lstsq(C.T, grad, rcond=None)[0]
+
+
 @register("nonlinear")
 class NonlinearSolver(MethodSolver):
     """Eq. 12 by an interior-point NLP (or SLSQP) with the smoothed cone; see the module.
@@ -588,7 +607,7 @@ class NonlinearSolver(MethodSolver):
             cval = np.concatenate([E @ gm - e, x[p.offsets[sliding]] - nt])
             gradf = 2.0 * (Q @ gm + q)
             if estimate and k:
-                y = np.linalg.lstsq(C.T, gradf, rcond=None)[0]
+                y = _multiplier_estimate(C, gradf)
             # sum_j y_j B_t,j^T (I - u_j u_j^T) B_t,j / ||x_t,j|| over the sliding contacts
             w = y[n_lin:] / nt
             HL = 2.0 * Q + (Bt * w[t_owner][:, None]).T @ Bt - (V * w[:, None]).T @ V
