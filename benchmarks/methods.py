@@ -4,7 +4,8 @@ Run:  python benchmarks/methods.py [--loads N] [--grasps K] [--no-scenarios] [--
 
 Methods: socp, nonlinear (its default interior-point NLP, and ``algorithm="slsqp"``, the
 SLSQP path it had before, as nonlinear-slsqp), lmi, linear with n_s = 4, 10, 20.
-``--only cylinder`` runs only that paper grasp (hard and soft), no random grasps.
+``--only cylinder`` runs only that paper grasp (hard and soft), no random grasps;
+``--grasps 0`` only the three paper grasps.
 Cases: K random 15-contact grasps (tests/_random_grasps.py, binding torque limits, N loads
 each scaled from the feasible load) and, when graspforce.scenarios is available, the
 paper's tip / tripod / cylinder grasps with N loads evenly picked from
@@ -93,7 +94,7 @@ def main() -> None:
     ap.add_argument("--only", choices=("tip", "tripod", "cylinder"), help="one paper grasp")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    for model in ("hard", "soft") if args.only is None else ():
+    for model in ("hard", "soft") if args.only is None and args.grasps > 0 else ():
         cases = []
         for seed in range(args.grasps):
             rg = random_grasp(seed, 15, model, binding=True)
