@@ -54,8 +54,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._ipm_kernel import CODES, newton_loop
-
 __all__ = ["PHASE1_EPS", "ConeNLP", "IPMResult", "interior_point"]
 
 #: the smoothing (scaled units) of the first phase-1 attempt: on cones this much rounder at
@@ -158,6 +156,10 @@ def _newton_loop(
     Returns (gamma, t, z, iterations, message), message "feasible" / "converged" /
     "iteration limit" / "line search failed" / "singular Newton system".
     """
+    # imported here: numba loads only when method="nonlinear" runs (import graspforce stays
+    # light, tests/test_registry.py)
+    from ._ipm_kernel import CODES, newton_loop
+
     phase1 = t is not None
     g, t_end, z, iters, code = newton_loop(
         nlp.B, np.ascontiguousarray(x0, dtype=float), nlp.normal, nlp.tan_ptr, nlp.tan_idx,

@@ -85,7 +85,6 @@ from ..errors import InputError
 from ..problem import ForceProblem
 from ..solution import Certificate
 from ._ipm import ConeNLP, interior_point
-from ._ipm_kernel import ensure_compiled
 from .base import MethodSolver, RawResult
 from .registry import register
 
@@ -236,6 +235,8 @@ class NonlinearSolver(MethodSolver):
         self._LN0 = self._L @ p.null_space
         self._nlp = ConeNLP(self._B, self._ni, owner, self._Q, self._LN)
         if algorithm == "interior-point" and self.polish:
+            from ._ipm_kernel import ensure_compiled  # numba: only when nonlinear is used
+
             ensure_compiled()  # set-up, not the first solve, loads the compiled loop
 
     # ------------------------------------------------------------------ pieces

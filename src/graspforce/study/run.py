@@ -17,6 +17,7 @@ settings give equal rows (``solve_time`` aside).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import platform
@@ -285,6 +286,17 @@ def _cost(c: Chunk) -> float:
     return size * method * scale * (1 + c.variant.segments / 10)
 
 
+def _share_dir(local: bool) -> Any:
+    """A temporary directory for the local workers' shared set-up, or None (Dask workers
+    may be on other machines; one process needs none; no writable temporary directory)."""
+    if local:
+        try:
+            return tempfile.TemporaryDirectory(prefix="graspforce-study-")
+        except OSError:
+            pass
+    return contextlib.nullcontext(None)
+
+
 def _schedule(work: list[Chunk]) -> list[int]:
     """The order to submit chunks in: heaviest first (load balance), except that each
     grasp's heaviest chunk goes first, so the workers start on different grasps and set
@@ -376,10 +388,9 @@ def run_study(
     perm = _schedule(work)
     load_start = _load_average()
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="graspforce-study-") as share:
+    with _share_dir(scheduler is None and n_workers > 1) as share:
         # local processes set each grasp up once between them (study/share.py)
-        local = scheduler is None and n_workers > 1
-        todo = [replace(work[i], share_dir=share) if local else work[i] for i in perm]
+        todo = [replace(work[i], share_dir=share) for i in perm]
         parts_perm = map_chunks(
             solve_chunk,
             todo,
