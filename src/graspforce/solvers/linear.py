@@ -38,6 +38,14 @@ reference LP has no optimal basis (torque limits or f_min exclude it), every sol
 cold start, and so is a run that the warm start leaves undecided (neither optimal nor
 infeasible: seen as HiGHS status "Unknown" on some infeasible loads).  The answer is
 moved onto the equilibrium plane exactly (lambda <- lambda - G^+(G lambda + g)).
+
+Certificate.  HiGHS's row duals give y (equilibrium) and the limit rows' multipliers; the cone
+duals are the stationarity residual z = c - G^T y - A_lim^T nu in lambda (c = e_n per
+contact), whose edge values T_i^T z_i are HiGHS's reduced costs, >= 0 at an optimum.  z is
+moved into the polyhedral dual cone exactly by adding to each z_n,i the least delta_i >= 0
+that makes every edge value >= 0 (each edge has normal component 1), so the certificate's
+dual residual is that shift, i.e. the reduced costs' violation.  An infeasible LP's Farkas
+ray (HiGHS's dual ray) is treated the same way (``_ray``).
 """
 
 from __future__ import annotations
