@@ -45,10 +45,8 @@ from .checks import check_vector
 from .errors import InputError
 from .kkt import (
     QUADRATIC,
-    _active_columns,
     _checked,
     _gap,
-    _least_squares,
     _Multipliers,
     _objective,
     _primal_relative,
@@ -60,6 +58,7 @@ from .kkt import (
     primal_violations,
     relative,
 )
+from .multipliers import recover
 
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
@@ -81,6 +80,11 @@ TOLERANCES = {
     "gap": 1e-6,
     "set": 1e-6,
 }
+
+
+#: from_primal stops after its first reading of the active set when that misses the
+#: tolerances by more than this factor (see from_primal)
+_HOPELESS = 1e3
 
 
 @dataclass(frozen=True)
@@ -178,24 +182,38 @@ class Certificate:
     ) -> Certificate:
         """The certificate of ``forces`` with multipliers recovered from the primal alone.
 
-        For a method without duals (``nonlinear``): the active set is read off lambda with
-        the ``set`` tolerance (torque rows and normal limits within t s of their bound,
-        contacts on their cone boundary, contacts at the apex), and the stationarity
-        equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z is solved in the least
-        squares sense for y, the active multipliers and the cone duals z allowed by
+        For a method without duals (``nonlinear``, ``rnn``, ``LearnedSolver``, or any answer
+        a user has): the active set is read off lambda (torque rows and normal limits near
+        their bound, contacts on their cone boundary, contacts at the apex) and the stationarity
+        equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z restricted by
         complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0, -u_1:) on its
-        boundary at u = D_i lambda_i, free at the apex).  The result is judged by
-        :meth:`from_multipliers` like any other: a wrong set or sign shows as a residual.
+        boundary at u = D_i lambda_i, free at the apex), is solved by weighted least squares
+        in the cone-scaled coordinates D^-1 z (:mod:`graspforce.multipliers`).  A few
+        readings of the active set are tried in turn and the first certificate that holds is
+        returned, else the one nearest to holding (at once when the first reading misses the
+        tolerances by more than a factor 1000: over 2800 answers of socp on the paper and
+        random grasps, the one answer a later reading certified missed them by 4x on the
+        first).  Each is judged by :meth:`from_multipliers` like any other: a wrong set or
+        sign shows as a residual.
         """
         tol = {**TOLERANCES, **(tolerances or {})}
         g, lam = _checked(problem, wrench, forces, objective)
         s = force_scale(problem, g, lam)
         _, grad = _objective(problem, lam, objective)
-        cols, unpack = _active_columns(problem, lam, s, tol["set"])
-        sol = _least_squares(cols, -grad)
-        return cls.from_multipliers(
-            problem, g, lam, objective=objective, tolerances=tolerances, **unpack(sol)
-        )
+        best, worst = None, np.inf
+        for reading, mult in recover(problem, lam, grad, s, tol["set"]):
+            if reading > 0 and worst > _HOPELESS:
+                break  # far from holding on the first reading: the others will not
+            cert = cls.from_multipliers(
+                problem, g, lam, objective=objective, tolerances=tolerances, **mult
+            )
+            if cert.holds:
+                return cert
+            ratio = max(cert.primal_residual / tol["primal"], cert.dual_residual / tol["dual"],
+                        cert.duality_gap / tol["gap"])  # fmt: skip
+            if best is None or ratio < worst:
+                best, worst = cert, ratio
+        return best
 
     @classmethod
     def from_ray(
