@@ -20,6 +20,12 @@ this family), in two phases, both from gamma = 0:
             constraints, and t* is the least uniform violation)
   phase 2   minimise f s.t. h(gamma) >= 0 from phase 1's point.
 
+Phase 1 is first run on cones smoothed with PHASE1_EPS = 0.1 (> eps): sqrt(r^2 + 0.1^2) >=
+sqrt(r^2 + eps^2), so a point strictly inside those is strictly inside the eps-smoothed
+ones, and on the rounder cones the Newton steps are not cut short by the curvature near
+the apex (where released contacts sit).  Only when that finds no interior point does phase
+1 run at eps, and only its verdict (t* >= 0) calls the load infeasible.
+
 Each iteration takes the Newton step on the perturbed KKT system
 
     grad f - J^T z = 0,        z_j h_j(gamma) = sigma mu,       mu = h^T z / k
@@ -30,10 +36,12 @@ with sigma from the affine step's gap reduction (Mehrotra's rule, cubed, with a 
     (H + J^T diag(z / h) J) dgamma = -r_d - J^T (r_c / h),
 
 with the exact Lagrangian Hessian H = 2 Q + sum_i z_i B_t,i^T (I - u_i u_i^T) B_t,i / r_i
-(u_i = x_tan,i / r_i, r_i the smoothed radius), assembled for all contacts at once (no
-Python loop over contacts).  The step length is 0.99 of the largest step that keeps z > 0
-and every constraint h > 0 (exact for the cones: a quadratic in the step per contact),
-backtracked until the KKT residual norm decreases.
+(u_i = x_tan,i / r_i, r_i the smoothed radius).  The step length is 0.99 of the largest
+step that keeps z > 0 and every constraint h > 0 (exact for the cones: a quadratic in the
+step per contact), backtracked until the KKT residual norm decreases.
+
+The loop runs compiled (solvers/_ipm_kernel.py, numba: BLAS products, a LAPACK Cholesky
+factorisation), one call per phase; this module sets it up and reads its verdict.
 
 Stopping rule (its own): dual residual ||grad f - J^T z||_inf and gap h^T z below ``tol``
 (scaled units); or ``max_iter`` iterations; or a failed line search / factorisation.  The
@@ -42,15 +50,16 @@ answer is only a candidate: ``nonlinear`` polishes it on the exact cones and cer
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dpotrf, dpotrs
 
-__all__ = ["ConeNLP", "IPMResult", "interior_point"]
+__all__ = ["PHASE1_EPS", "ConeNLP", "IPMResult", "interior_point"]
 
-_SIGMA_MIN = 0.1
+#: the smoothing (scaled units) of the first phase-1 attempt: on cones this much rounder at
+#: the apex phase 1 takes longer steps (measured on the paper's cylinder: 5-8 instead of
+#: 14-24 iterations); an interior point of them is one of every finer smoothing
+PHASE1_EPS = 0.1
 
 
 @dataclass
@@ -85,13 +94,21 @@ class ConeNLP:
         LN: np.ndarray,
     ) -> None:
         m, self.d = B.shape
-        self.B, self.Q, self.LN = B, Q, LN
+        self.B = np.ascontiguousarray(B, dtype=float)
+        self.Q = Q
+        self.Q2 = np.ascontiguousarray(2.0 * Q, dtype=float)
+        self.LN = np.ascontiguousarray(LN, dtype=float).reshape(-1, self.d)
         self.nc = normal.size
-        self.normal = normal
+        self.normal = np.ascontiguousarray(normal, dtype=np.int64)
         tan = np.ones(m, dtype=bool)
         tan[normal] = False
-        self.tan_idx = np.nonzero(tan)[0]
+        self.tan_idx = np.nonzero(tan)[0].astype(np.int64)
         self.tan_owner = owner[self.tan_idx]
+        # contact i's tangential rows are tan_idx[tan_ptr[i]:tan_ptr[i + 1]] (owner sorted)
+        if np.any(np.diff(self.tan_owner) < 0):
+            raise ValueError("ConeNLP needs the force components grouped by contact")
+        counts = np.bincount(self.tan_owner, minlength=self.nc)
+        self.tan_ptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         self.Bt = B[self.tan_idx]  # tangential rows (n_t, d)
         self.Bn = B[normal]  # normal rows (n_c, d)
         # per-contact sums over tangential components as a small dense product (faster
@@ -117,52 +134,6 @@ class ConeNLP:
             return np.concatenate([hc, self.LN @ gamma - lb]), np.vstack([Jc, self.LN]), u, r
         return hc, Jc, u, r
 
-    def max_step(
-        self,
-        gamma: np.ndarray,
-        dg: np.ndarray,
-        x0: np.ndarray,
-        shift: float,
-        dshift: float,
-        hv: np.ndarray,
-        dh_lin: np.ndarray,
-        eps: float,
-    ) -> float:
-        """The largest a keeping every constraint >= 0 along gamma + a dg (exact for cones).
-
-        Cone i (shifted by the phase-1 variable t): (n + a dn)^2 = ||w + a dw||^2 + eps^2 with
-        n = x_n + t, w = x_tan, a quadratic in a whose first positive root (before n + a dn
-        reaches 0) is the boundary; the linear rows (the tail of ``hv``, ``dh_lin``) exactly.
-        """
-        x = x0 + self.B @ gamma
-        dx = self.B @ dg
-        n, dn = x[self.normal] + shift, dx[self.normal] + dshift
-        w, dw = x[self.tan_idx], dx[self.tan_idx]
-        agg = self.agg
-        A = dn * dn - agg @ (dw * dw)
-        Bc = n * dn - agg @ (w * dw)
-        C = n * n - agg @ (w * w) - eps * eps
-        # the first positive root of A a^2 + 2 Bc a + C (C > 0 at a strictly feasible
-        # point), in the cancellation-free form a = C / (-Bc + sqrt(Bc^2 - A C)): one
-        # exists iff the discriminant is >= 0 and that denominator > 0 (A < 0; or A >= 0
-        # with Bc < 0), and it is then the smaller positive root
-        disc = Bc * Bc - A * C
-        den = np.sqrt(np.maximum(disc, 0.0)) - Bc
-        ok = (disc >= 0.0) & (den > 0.0)
-        a = float((C[ok] / den[ok]).min()) if ok.any() else np.inf
-        k = self.nc
-        if hv.size > k:
-            a = min(a, _max_step(hv[k:], dh_lin[k:]))
-        return a
-
-    def cone_hessian(self, zc: np.ndarray, u: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """sum_i zc_i B_t,i^T (I - u_i u_i^T) B_t,i / r_i (d, d), all contacts at once."""
-        w = (zc / r)[self.tan_owner]
-        Bt = self.Bt
-        H = (Bt * w[:, None]).T @ Bt
-        V = self.agg @ (u[:, None] * Bt)  # (n_c, d): u_i^T B_t,i
-        return H - (V * (zc / r)[:, None]).T @ V
-
 
 def _newton_loop(
     nlp: ConeNLP,
@@ -177,7 +148,7 @@ def _newton_loop(
     max_iter: int,
 ) -> tuple[np.ndarray, float | None, np.ndarray, int, str]:
     """The feasible primal-dual method (Boyd & Vandenberghe 2004, sec. 11.7) from a strictly
-    feasible point.
+    feasible point, run by the compiled loop of solvers/_ipm_kernel.py.
 
     Phase 1 (``t`` a float): minimise t s.t. h(gamma) + t >= 0, stopped as soon as t < 0
     (gamma is then strictly feasible) or at convergence (t* >= 0: no interior point).
@@ -185,73 +156,40 @@ def _newton_loop(
     Returns (gamma, t, z, iterations, message), message "feasible" / "converged" /
     "iteration limit" / "line search failed" / "singular Newton system".
     """
-    d, nc = nlp.d, nlp.nc
+    # imported here: numba loads only when method="nonlinear" runs (import graspforce stays
+    # light, tests/test_registry.py)
+    from ._ipm_kernel import CODES, newton_loop
+
     phase1 = t is not None
-    n = d + 1 if phase1 else d
-    Q2 = 2.0 * nlp.Q
+    g, t_end, z, iters, code = newton_loop(
+        nlp.B, np.ascontiguousarray(x0, dtype=float), nlp.normal, nlp.tan_ptr, nlp.tan_idx,
+        nlp.LN, np.ascontiguousarray(lb, dtype=float), nlp.Q2, 2.0 * q,
+        np.ascontiguousarray(gamma, dtype=float), float(t) if phase1 else 0.0, phase1,
+        np.ascontiguousarray(z, dtype=float), float(eps), float(tol), int(max_iter),
+    )  # fmt: skip
+    return g[: nlp.d], (float(t_end) if phase1 else None), z, int(iters), CODES[code]
 
-    def residual(gm, tt, zz):
-        hv, J, u, r = nlp.h(gm, x0, lb, eps)
-        if phase1:
-            hv = hv + tt
-            J = np.hstack([J, np.ones((J.shape[0], 1))])
-            grad = np.zeros(n)
-            grad[d] = 1.0
-        else:
-            grad = Q2 @ gm + 2.0 * q
-        return hv, J, u, r, grad - J.T @ zz
 
-    hv, J, u, r, r_d = residual(gamma, t, z)
-    k = hv.size
-    a_prev = 0.0
-    for it in range(1, max_iter + 1):
-        if phase1 and t < 0.0:
-            return gamma, t, z, it - 1, "feasible"
-        gap = float(hv @ z)
-        if np.abs(r_d).max() <= tol and gap <= tol:
-            return gamma, t, z, it - 1, "converged"
-        H = np.zeros((n, n))
-        H[:d, :d] = nlp.cone_hessian(z[:nc], u, r)
-        if not phase1:
-            H += Q2
-        M = H + (J.T * (z / hv)) @ J
-        M[np.diag_indices(n)] += 1e-12
-        # LAPACK directly: the scipy.linalg wrappers' checks cost more than the 50 x 50
-        # factorisation itself
-        fac, info = dpotrf(M, lower=False, clean=False, overwrite_a=True)
-        if info != 0:
-            return gamma, t, z, it - 1, "singular Newton system"
-
-        # Mehrotra's centring: sigma from the affine step's gap reduction
-        dv, dz = _direction(fac, J, hv, z, r_d, 0.0)
-        a = min(1.0, _max_step(z, dz))
-        lin = hv + a * (J @ dv)
-        a = min(a, _max_step(hv, J @ dv))
-        sigma = min(1.0, (max(float(lin @ (z + a * dz)), 0.0) / gap) ** 3) if gap > 0 else 0.0
-        target = (max(sigma, _SIGMA_MIN) if a_prev < 0.5 else sigma) * gap / k
-        dv, dz = _direction(fac, J, hv, z, r_d, target)
-        norm0 = math.hypot(float(np.linalg.norm(r_d)), float(np.linalg.norm(z * hv - target)))
-        a_h = nlp.max_step(
-            gamma, dv[:d], x0, t if phase1 else 0.0, dv[d] if phase1 else 0.0, hv, J @ dv, eps
-        )
-        a = min(1.0, 0.99 * _max_step(z, dz), 0.99 * a_h)
-        while True:  # backtracking: stay strictly feasible, then decrease the residual
-            g_try = gamma + a * dv[:d]
-            t_try = t + a * dv[d] if phase1 else None
-            z_try = z + a * dz
-            out = residual(g_try, t_try, z_try)
-            if np.all(out[0] > 0.0):
-                r_c = z_try * out[0] - target
-                norm = math.hypot(float(np.linalg.norm(out[4])), float(np.linalg.norm(r_c)))
-                if norm <= (1.0 - 0.01 * a) * norm0:
-                    break
-            a *= 0.5
-            if a < 1e-10:
-                return gamma, t, z, it, "line search failed"
-        gamma, t, z = g_try, t_try, z_try
-        hv, J, u, r, r_d = out
-        a_prev = a
-    return gamma, t, z, max_iter, "iteration limit"
+def _phase1(
+    nlp: ConeNLP,
+    x0: np.ndarray,
+    q: np.ndarray,
+    lb: np.ndarray,
+    eps: float,
+    tol: float,
+    max_iter: int,
+) -> tuple[np.ndarray | None, float, np.ndarray, int, str]:
+    """Phase 1 at smoothing ``eps`` from gamma = 0: (strictly feasible gamma or None, the
+    last t, z, iterations, the verdict when None: "infeasible" or "phase 1: ...")."""
+    k = nlp.nc + lb.size
+    h0 = nlp.h(np.zeros(nlp.d), x0, lb, eps)[0]
+    t0 = float(max(0.0, -h0.min())) + 1.0
+    gamma, t_end, z, iters, msg = _newton_loop(
+        nlp, np.zeros(nlp.d), t0, np.full(k, 1.0 / k), x0, q, lb, eps, tol, max_iter
+    )
+    if msg == "feasible" or (msg == "converged" and t_end < 0.0):
+        return gamma, t_end, z, iters, msg
+    return None, t_end, z, iters, "infeasible" if msg == "converged" else f"phase 1: {msg}"
 
 
 def interior_point(
@@ -272,34 +210,24 @@ def interior_point(
     """
     k = nlp.nc + lb.size
     gamma = np.zeros(nlp.d)
-    h0 = nlp.h(gamma, x0, lb, eps)[0]
     iters = 0
     t_end = float("nan")
-    if not np.all(h0 > 0.0):
-        t0 = float(max(0.0, -h0.min())) + 1.0
-        gamma, t_end, z, iters, msg = _newton_loop(
-            nlp, gamma, t0, np.full(k, 1.0 / k), x0, q, lb, eps, tol, max_iter
-        )
-        if msg != "feasible" and not (msg == "converged" and t_end < 0.0):
-            bad = "infeasible" if msg == "converged" else f"phase 1: {msg}"
-            return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end)
+    if not np.all(nlp.h(gamma, x0, lb, eps)[0] > 0.0):
+        # phase 1 on the coarser cones first (module docstring): their feasible set lies
+        # inside the eps-smoothed one, so their strictly feasible point is one for eps too
+        start = None
+        if PHASE1_EPS > eps:
+            start, t_end, _, iters, _ = _phase1(nlp, x0, q, lb, PHASE1_EPS, tol, max_iter)
+            if start is not None and not np.all(nlp.h(start, x0, lb, eps)[0] > 0.0):
+                start = None  # (cannot happen in exact arithmetic; rounding: decide at eps)
+        if start is None:  # the coarse cones hold no interior point: phase 1 at eps decides
+            start, t_end, z, it1, bad = _phase1(nlp, x0, q, lb, eps, tol, max_iter)
+            iters += it1
+            if start is None:
+                return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end)
+        gamma = start
     gamma, _, z, it2, msg = _newton_loop(
         nlp, gamma, None, np.full(k, 1.0), x0, q, lb, eps, tol, max_iter
     )
     hv = nlp.h(gamma, x0, lb, eps)[0]
     return IPMResult(gamma, hv, z, iters + it2, msg == "converged", msg, t_end)
-
-
-def _direction(fac, J, hv, z, r_d, target: float) -> tuple[np.ndarray, np.ndarray]:
-    """The Newton step (dv, dz) for the centring target sigma mu (see _newton_loop)."""
-    r_c = z * hv - target
-    dv = dpotrs(fac, -r_d - J.T @ (r_c / hv), lower=False)[0]
-    return dv, -(r_c + z * (J @ dv)) / hv
-
-
-def _max_step(v: np.ndarray, dv: np.ndarray) -> float:
-    """The largest a (capped at 1e300) with v + a dv >= 0 for v > 0."""
-    neg = dv < 0
-    if not neg.any():
-        return 1e300
-    return float((-v[neg] / dv[neg]).min())

@@ -17,12 +17,15 @@ settings give equal rows (``solve_time`` aside).
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import os
 import platform
 import sys
+import tempfile
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -43,6 +46,7 @@ from .grid import (
     Variant,
 )
 from .rows import empty_columns, to_table, write_parquet
+from .share import shared
 
 __all__ = [
     "Chunk",
@@ -74,6 +78,8 @@ class Chunk:
     seed: int
     study_id: str
     magnitudes: tuple[int, ...]
+    #: a directory the local workers share their scenario set-up through (study/share.py)
+    share_dir: str | None = None
 
 
 # ------------------------------------------------------------------ worker-side caches
@@ -113,21 +119,43 @@ def load_provider(path: str) -> Any:
     return obj
 
 
-def _scenario(path: str, grasp: str, model: str) -> Any:
-    key = ("scenario", path, grasp, model)
+def _setup(path: str, grasp: str, model: str, n: int, share_dir: str | None) -> tuple[Any, Any]:
+    """(scenario, the provider's raw ``loads(grasp, n)``), cached per worker thread.
+
+    With ``share_dir`` they are set up once for all local workers (study/share.py): the
+    grasp's every contact model and its loads together, since they share the expensive
+    geometry (inverse kinematics) that only the process that computed it holds.
+    """
+    key = ("setup", path, grasp, model, n)
     cache = _cache()
     if key not in cache:
-        cache[key] = load_provider(path).paper_grasp(grasp, model=model)
+        prov = load_provider(path)
+        if share_dir is None:
+            cache[key] = (prov.paper_grasp(grasp, model=model), prov.loads(grasp, n))
+        else:
+            models = (model, *(m for m in MODELS if m != model))
+            built = shared(
+                share_dir,
+                ("setup", path, grasp, n),
+                lambda: (
+                    {m: prov.paper_grasp(grasp, model=m) for m in models},
+                    prov.loads(grasp, n),
+                ),
+            )
+            for m, sc in built[0].items():
+                cache[("setup", path, grasp, m, n)] = (sc, built[1])
     return cache[key]
 
 
-def _problem(path: str, grasp: str, model: str) -> Any:
+def _problem(path: str, grasp: str, model: str, n: int, share_dir: str | None = None) -> Any:
     """The scenario's problem.  Problems hold no solver state (``get_solver`` builds a new
     solver per chunk), so threads share it without a copy."""
-    return _scenario(path, grasp, model).problem
+    return _setup(path, grasp, model, n, share_dir)[0].problem
 
 
-def _loads(path: str, grasp: str, model: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+def _loads(
+    path: str, grasp: str, model: str, n: int, share_dir: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(18, n, 6) wrenches and (18, n) applied-force magnitudes [N] of the sweep.
 
     The provider's ``loads(name, n)`` rows are direction-major (row (d-1) n + k is direction
@@ -139,8 +167,8 @@ def _loads(path: str, grasp: str, model: str, n: int) -> tuple[np.ndarray, np.nd
     if key in cache:
         return cache[key]
     prov = load_provider(path)
-    sc = _scenario(path, grasp, model)
-    W = np.asarray(prov.loads(grasp, n), dtype=float)
+    sc, raw = _setup(path, grasp, model, n, share_dir)
+    W = np.asarray(raw, dtype=float)
     if W.shape != (N_DIRECTIONS * n, 6):
         raise InputError(
             f"scenario provider loads({grasp!r}, {n}) returned shape {W.shape}, "
@@ -165,8 +193,9 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
     """Solve every load of ``chunk``; returns one column dict (see :mod:`.rows`)."""
     from ..solvers import get_solver
 
-    W, mags = _loads(chunk.scenarios, chunk.grasp, chunk.model, chunk.n_magnitudes)
-    problem = _problem(chunk.scenarios, chunk.grasp, chunk.model)
+    share = chunk.share_dir
+    W, mags = _loads(chunk.scenarios, chunk.grasp, chunk.model, chunk.n_magnitudes, share)
+    problem = _problem(chunk.scenarios, chunk.grasp, chunk.model, chunk.n_magnitudes, share)
     v = chunk.variant
     solver = get_solver(problem, v.method, **v.options)
     d = chunk.direction
@@ -185,7 +214,7 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
             "direction": d,
             "magnitude_index": int(k),
             "magnitude": float(mags[d - 1, k]),
-            "wrench": [float(x) for x in g],
+            "wrench": np.asarray(g, dtype=float).tolist(),
             "n_contacts": int(problem.n_contacts),
         }
         try:
@@ -216,7 +245,7 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
                 solve_time=float(sol.solve_time),
                 iterations=int(sol.iterations),
                 objective=float(sol.objective),
-                forces=[float(x) for x in sol.lam],
+                forces=np.asarray(sol.lam, dtype=float).tolist(),
                 total_normal_force=float(np.sum(sol.normal_forces)),
                 equilibrium_error=r["equilibrium"],
                 equilibrium_relative=r["equilibrium_relative"],
@@ -250,10 +279,35 @@ def build_chunks(grid: StudyGrid) -> list[Chunk]:
 
 def _cost(c: Chunk) -> float:
     """A rough relative cost, to start the heaviest chunks first (better load balance)."""
-    size = {"tip": 1.0, "tripod": 1.5, "cylinder": 8.0}.get(c.grasp, 1.0)
-    method = {"nonlinear": 100.0, "lmi": 3.0}.get(c.variant.method, 1.0)
+    # measured mean solve times, relative (the compiled interior-point nonlinear: ~5-10x socp)
+    size = {"tip": 1.0, "tripod": 1.5, "cylinder": 4.0}.get(c.grasp, 1.0)
+    method = {"nonlinear": 8.0, "lmi": 3.0}.get(c.variant.method, 1.0)
     scale = len(c.magnitudes) * (2.0 if c.model == "soft" else 1.0)
     return size * method * scale * (1 + c.variant.segments / 10)
+
+
+def _share_dir(local: bool) -> Any:
+    """A temporary directory for the local workers' shared set-up, or None (Dask workers
+    may be on other machines; one process needs none; no writable temporary directory)."""
+    if local:
+        try:
+            return tempfile.TemporaryDirectory(prefix="graspforce-study-")
+        except OSError:
+            pass
+    return contextlib.nullcontext(None)
+
+
+def _schedule(work: list[Chunk]) -> list[int]:
+    """The order to submit chunks in: heaviest first (load balance), except that each
+    grasp's heaviest chunk goes first, so the workers start on different grasps and set
+    them up in parallel (a worker that needs a grasp another is setting up waits for it:
+    study/share.py).  Results are put back in grid order whatever the order."""
+    perm = sorted(range(len(work)), key=lambda i: -_cost(work[i]))
+    first: dict[str, int] = {}
+    for i in perm:
+        first.setdefault(work[i].grasp, i)
+    lead = set(first.values())
+    return list(first.values()) + [i for i in perm if i not in lead]
 
 
 @dataclass
@@ -331,19 +385,22 @@ def run_study(
     out_dir = ensure_writable_dir(out) if out is not None else None
     load_provider(grid.scenarios)
     work = build_chunks(grid) if chunks is None else list(chunks)
-    # heaviest first for load balance; results are put back in grid order below
-    perm = sorted(range(len(work)), key=lambda i: -_cost(work[i]))
+    perm = _schedule(work)
+    load_start = _load_average()
     t0 = time.perf_counter()
-    parts_perm = map_chunks(
-        solve_chunk,
-        [work[i] for i in perm],
-        workers=max(n_workers, 1),
-        scheduler=scheduler,
-        desc="study",
-        progress=progress,
-        timeout=scheduler_timeout,
-        weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
-    )
+    with _share_dir(scheduler is None and n_workers > 1) as share:
+        # local processes set each grasp up once between them (study/share.py)
+        todo = [replace(work[i], share_dir=share) for i in perm]
+        parts_perm = map_chunks(
+            solve_chunk,
+            todo,
+            workers=max(n_workers, 1),
+            scheduler=scheduler,
+            desc="study",
+            progress=progress,
+            timeout=scheduler_timeout,
+            weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
+        )
     wall = time.perf_counter() - t0
     parts: list[Any] = [None] * len(work)
     for j, i in enumerate(perm):
@@ -363,11 +420,30 @@ def run_study(
     }
     table = to_table(parts)
     meta["rows"] = table.num_rows
+    meta["solve_time_by_variant_s"] = solve_time_by_variant(table)
+    meta["load_average"] = {"start": load_start, "end": _load_average()}
     meta["rows_per_second"] = table.num_rows / wall if wall > 0 else None
     meta["estimate_full"] = estimate_full_time(table, wall, max(n_workers, 1))
     table = to_table(parts, meta)
     path = write_parquet(table, out_dir / RESULTS_FILE) if out_dir is not None else None
     return StudyResult(table, path, wall, max(n_workers, 1), executor, meta)
+
+
+def _load_average() -> list[float] | None:
+    """The machine's 1, 5 and 15 minute load averages (None where the OS has none): a
+    timing on a shared machine means little without it."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (OSError, AttributeError):
+        return None
+
+
+def solve_time_by_variant(table: Any) -> dict[str, float]:
+    """Total ``solve_time`` [s] per method variant over the rows (summed over workers),
+    largest first."""
+    df = table.select(["variant", "solve_time"]).to_pandas()
+    sums = df.groupby("variant")["solve_time"].sum().sort_values(ascending=False)
+    return {str(k): float(v) for k, v in sums.items()}
 
 
 def _dask_workers(scheduler: str) -> int:
@@ -392,6 +468,16 @@ def summary(result: StudyResult) -> str:
         f"study: {result.n_rows} rows in {result.wall_time:.1f} s wall "
         f"({result.rows_per_second:.1f} rows/s, {result.executor})",
     ]
+    by_variant = result.metadata.get("solve_time_by_variant_s") or {}
+    total = sum(by_variant.values())
+    if total > 0:
+        lines.append(
+            f"solve time by method ({total:.1f} s summed over workers): "
+            + ", ".join(f"{k} {v:.1f} s ({v / total:.0%})" for k, v in by_variant.items())
+        )
+    load = (result.metadata.get("load_average") or {}).get("start")
+    if load:
+        lines.append("machine load average at the start (1/5/15 min): " + " ".join(map(str, load)))
     if result.path is not None:
         lines.append(f"rows written to {result.path}")
     secs = est.get("seconds", float("nan"))
