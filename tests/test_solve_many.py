@@ -50,6 +50,9 @@ def test_batch_equals_socp_per_grasp(models):
     sols = res.solutions()
     assert [s.status for s in sols] == list(res.status)
     assert all(s.check() if hasattr(s, "check") else s.verify() for s in sols if s.found)
+    optimal = [s for s in sols if s.found][:8]
+    assert optimal and all(s.certificate is not None and s.certificate.holds for s in optimal)
+    assert all(s.certificate is None for s in sols if not s.found)
 
 
 def test_one_wrench_for_all_and_problems_with_torque_limits():

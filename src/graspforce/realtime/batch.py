@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 from itertools import pairwise
 
 import numba
@@ -26,9 +27,11 @@ from ..checks import check_matrix, check_vector
 from ..errors import DimensionError, InputError
 from ..grasp import Grasp
 from ..problem import ForceProblem, Solution
+from ..solution import Certificate
 from . import kernel as K
 from .batch_pack import check_problem, pack
 from .batch_setup import solve_chunk
+from .certificate import LazySolution
 from .notice import compile_notice
 from .solver import kernel_tolerances
 
@@ -68,23 +71,29 @@ class BatchResult:
         return self.status == "optimal"
 
     def solutions(self) -> list[Solution]:
-        """One :class:`Solution` per member (ForceProblems built here for Grasp members)."""
+        """One :class:`Solution` per member (ForceProblems built here for Grasp members).
+
+        An optimal member's ``certificate`` is built on first access from the primal answer
+        (:meth:`Certificate.from_primal`: the batch keeps no kernel multipliers); infeasible
+        members carry none (the kernel's Farkas rays are not kept either).
+        """
         out = []
         for i, item in enumerate(self.problems):
             p = item if isinstance(item, ForceProblem) else ForceProblem(item)
-            lam = self.forces[i]
-            out.append(
-                Solution(
-                    p,
-                    self.wrenches[i].copy(),
-                    lam.copy(),
-                    str(self.status[i]),
-                    "realtime",
-                    objective=float(self.objective[i]),
-                    iterations=int(self.iterations[i]),
-                    info={"fallback": bool(self.fallback[i]), "batch": True},
-                )
+            g, lam = self.wrenches[i].copy(), self.forces[i].copy()
+            sol = LazySolution(
+                p,
+                g,
+                lam,
+                str(self.status[i]),
+                "realtime",
+                objective=float(self.objective[i]),
+                iterations=int(self.iterations[i]),
+                info={"fallback": bool(self.fallback[i]), "batch": True},
             )
+            if sol.found:
+                sol.__dict__["_make_certificate"] = partial(Certificate.from_primal, p, g, lam)
+            out.append(sol)
         return out
 
 
