@@ -122,53 +122,54 @@ class CF(IntEnum):
 
 
 class WF(IntEnum):
-    """Scratch float sections of wf (x*t / *t: the line search's trial copies)."""
+    """Scratch float sections of wf.
+
+    The evaluation at w (x, z, Jb, grad, ax and the int cases) and at the line search's
+    trial point share one section each, two halves: :func:`views` names the half that
+    belongs to w (``state[1]``) x, z, ... and the other xt, zt, ..., and :func:`_flip`
+    makes an accepted trial point the iterate by swapping the names, not the data.
+    """
 
     W = 0  # (nrow,) multipliers: the warm start in, the answer's out
     WSAVE = 1  # (nrow,) the warm start, restored when a solve fails
     B = 2  # (nrow,)
-    X = 3  # (m,) x(w)
-    XT = 4
-    Z = 5  # (m,) z(w)
-    ZT = 6
-    JB = 7  # (nc, 4, 4) projection Jacobians
-    JBT = 8
-    GRAD = 9  # (nrow,)
-    GRADT = 10
-    WT = 11  # (nrow,) trial w / candidate ray
-    H = 12  # (nrow, nrow) Cholesky factor
-    HF = 13  # (nrow, nrow) H_FF kept for retries
-    DLT = 14  # (nrow,) Newton direction (free rows)
-    RHS = 15  # (max(nrow, 6),)
-    PS = 16  # (nrow,) second solve of the polish
-    X0 = 17  # (m,) smoothing target (0 unless tracking with smoothness)
-    X0S = 18  # (m,) the x0 of the saved state
-    WOLD = 19  # (nrow,) w eight iterations ago
-    WOLD1 = 20  # (nrow,) w one and two iterations ago
-    WOLD2 = 21
-    CERT = 22  # (N_CERTS, nrow) the last exact infeasibility certificates
-    AX = 23  # (nrow,) A x
-    AXT = 24
-    THETA = 25  # (nc,) soft contacts' cone roots at the last evaluation
-    THETAS = 26  # (nc,) roots of the certificate tests
-    BMAT = 27  # (nrow, m) A_F dP
-    DC = 28  # (1,) the b-free part of D at the saved state
-    ZERO = 29  # (m,) zeros: the x0 of the pure cones (certificate tests)
-    VSAVE = 30  # (nrow,) the polish's last ray
-    PREVB = 31  # (6,) b[:r] of the load the warm start w was solved for
-    TABB = 32  # (N_TABLE, 6) a table of solved loads' b[:r] ...
-    TABW = 33  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
+    X = 3  # (2, m) x(w) and at the trial point
+    Z = 4  # (2, m) z(w), z = x0 - A^T w / 2
+    JB = 5  # (2, nc, 4, 4) projection Jacobians
+    GRAD = 6  # (2, nrow) grad D
+    AX = 7  # (2, nrow) A x
+    WT = 8  # (nrow,) trial w / candidate ray
+    H = 9  # (nrow, nrow) Cholesky factor
+    HF = 10  # (nrow, nrow) H_FF kept for retries
+    DLT = 11  # (nrow,) Newton direction (free rows)
+    RHS = 12  # (max(nrow, 6),)
+    PS = 13  # (nrow,) second solve of the polish
+    X0 = 14  # (m,) smoothing target (0 unless tracking with smoothness)
+    X0S = 15  # (m,) the x0 of the saved state
+    WOLD = 16  # (nrow,) w eight iterations ago
+    WOLD1 = 17  # (nrow,) w one and two iterations ago
+    WOLD2 = 18
+    CERT = 19  # (N_CERTS, nrow) the last exact infeasibility certificates
+    THETA = 20  # (nc,) soft contacts' cone roots at the last evaluation
+    THETAS = 21  # (nc,) roots of the certificate tests
+    BMAT = 22  # (nrow, m) A_F dP
+    DC = 23  # (1,) the b-free part of D at the saved state
+    ZERO = 24  # (m,) zeros: the x0 of the pure cones (certificate tests)
+    VSAVE = 25  # (nrow,) the polish's last ray
+    PREVB = 26  # (6,) b[:r] of the load the warm start w was solved for
+    TABB = 27  # (N_TABLE, 6) a table of solved loads' b[:r] ...
+    TABW = 28  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
 
 
 class WI(IntEnum):
     """Scratch int sections of wi."""
 
     FREE = 0  # (nrow,) free rows
-    CASES = 1  # (nc,) projection cases
-    CASEST = 2
-    STATE = 3  # (1,) 1: x, z, Jb, ax, cases, DC are those of w (reusable on the next load)
-    HAS_CERT = 4  # (2,) certificates in CERT, next one to overwrite
-    TAB = 5  # (2,) table entries in use, next entry to overwrite
+    CASES = 1  # (2, nc) projection cases at w and at the trial point (see WF)
+    STATE = 2  # (2,) [0]: 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the
+    # next load); [1]: which half of the paired sections belongs to w
+    HAS_CERT = 3  # (2,) certificates in CERT, next one to overwrite
+    TAB = 4  # (2,) table entries in use, next entry to overwrite
 
 
 _NCF, _NWF, _NWI = len(CF), len(WF), len(WI)
@@ -214,14 +215,11 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.W: v,
         WF.WSAVE: v,
         WF.B: v,
-        WF.X: m,
-        WF.XT: m,
-        WF.Z: m,
-        WF.ZT: m,
-        WF.JB: nc * 16,
-        WF.JBT: nc * 16,
-        WF.GRAD: v,
-        WF.GRADT: v,
+        WF.X: 2 * m,
+        WF.Z: 2 * m,
+        WF.JB: 2 * nc * 16,
+        WF.GRAD: 2 * v,
+        WF.AX: 2 * v,
         WF.WT: v,
         WF.H: s,
         WF.HF: s,
@@ -234,8 +232,6 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.WOLD1: v,
         WF.WOLD2: v,
         WF.CERT: N_CERTS * v,
-        WF.AX: v,
-        WF.AXT: v,
         WF.THETA: nc,
         WF.THETAS: nc,
         WF.BMAT: nrow * m,
@@ -246,7 +242,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.TABB: N_TABLE * 6,
         WF.TABW: N_TABLE * v,
     }
-    wi = {WI.FREE: v, WI.CASES: nc, WI.CASEST: nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 2}
+    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 2, WI.HAS_CERT: 2, WI.TAB: 2}
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
     return cf, wf, wi
@@ -307,18 +303,26 @@ def views(cf, ci, wf, wi):
         _sec(cf, bc, CF.TOLS),
         ci[6] != 0,
     )
+    state = _sec(wi, bi, WI.STATE)
+    c, t = state[1], 1 - state[1]  # the halves of w and of the trial point
+    X = _sec(wf, bw, WF.X).reshape((2, m))
+    Z = _sec(wf, bw, WF.Z).reshape((2, m))
+    JB = _sec(wf, bw, WF.JB).reshape((2, nc, 4, 4))
+    GRAD = _sec(wf, bw, WF.GRAD).reshape((2, nrow))
+    AX = _sec(wf, bw, WF.AX).reshape((2, nrow))
+    CASES = _sec(wi, bi, WI.CASES).reshape((2, nc))
     wk = Work(
         _sec(wf, bw, WF.W),
         _sec(wf, bw, WF.WSAVE),
         _sec(wf, bw, WF.B),
-        _sec(wf, bw, WF.X),
-        _sec(wf, bw, WF.XT),
-        _sec(wf, bw, WF.Z),
-        _sec(wf, bw, WF.ZT),
-        _sec(wf, bw, WF.JB).reshape((nc, 4, 4)),
-        _sec(wf, bw, WF.JBT).reshape((nc, 4, 4)),
-        _sec(wf, bw, WF.GRAD),
-        _sec(wf, bw, WF.GRADT),
+        X[c],
+        X[t],
+        Z[c],
+        Z[t],
+        JB[c],
+        JB[t],
+        GRAD[c],
+        GRAD[t],
         _sec(wf, bw, WF.WT),
         _sec(wf, bw, WF.H).reshape((nrow, nrow)),
         _sec(wf, bw, WF.HF).reshape((nrow, nrow)),
@@ -331,8 +335,8 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.WOLD1),
         _sec(wf, bw, WF.WOLD2),
         _sec(wf, bw, WF.CERT).reshape((N_CERTS, nrow)),
-        _sec(wf, bw, WF.AX),
-        _sec(wf, bw, WF.AXT),
+        AX[c],
+        AX[t],
         _sec(wf, bw, WF.THETA),
         _sec(wf, bw, WF.THETAS),
         _sec(wf, bw, WF.BMAT).reshape((nrow, m)),
@@ -343,9 +347,9 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.TABB).reshape((N_TABLE, 6)),
         _sec(wf, bw, WF.TABW).reshape((N_TABLE, nrow)),
         _sec(wi, bi, WI.FREE),
-        _sec(wi, bi, WI.CASES),
-        _sec(wi, bi, WI.CASEST),
-        _sec(wi, bi, WI.STATE),
+        CASES[c],
+        CASES[t],
+        state,
         _sec(wi, bi, WI.HAS_CERT),
         _sec(wi, bi, WI.TAB),
     )
@@ -799,33 +803,31 @@ def _line_search(pr, wk, nF, D, pg, sc):
 
 @njit(cache=True, _nrt=False, inline="always")
 def _accept(pr, wk):
-    """The trial point becomes the iterate (w, grad, ax, x, z, cases, Jb)."""
-    w, wt, grad, gradt, ax, axt, x, xt = wk.w, wk.wt, wk.grad, wk.gradt, wk.ax, wk.axt, wk.x, wk.xt
-    z, zt, cases, casest, Jb, Jbt = wk.z, wk.zt, wk.cases, wk.casest, wk.Jb, wk.Jbt
+    """The trial point becomes the iterate: w = wt, and the paired sections' halves swap
+    names (x <-> xt, ...: no copy); returns the renamed Work."""
+    w, wt = wk.w, wk.wt
     for i in range(pr.nrow):
         w[i] = wt[i]
-        grad[i] = gradt[i]
-        ax[i] = axt[i]
-    for j in range(pr.m):
-        x[j] = xt[j]
-        z[j] = zt[j]
-    for c in range(pr.nc):
-        cases[c] = casest[c]
-        for a in range(4):
-            for bb in range(4):
-                Jb[c, a, bb] = Jbt[c, a, bb]
+    wk.state[1] = 1 - wk.state[1]
+    return Work(
+        wk.w, wk.wsave, wk.b, wk.xt, wk.x, wk.zt, wk.z, wk.Jbt, wk.Jb, wk.gradt, wk.grad,
+        wk.wt, wk.H, wk.Hf, wk.dlt, wk.rhs, wk.ps, wk.x0, wk.x0s, wk.wold, wk.wold1, wk.wold2,
+        wk.cert, wk.axt, wk.ax, wk.th, wk.ths, wk.B, wk.Dc, wk.zero, wk.vsave, wk.prevb,
+        wk.tabb, wk.tabw, wk.F, wk.casest, wk.cases, wk.state, wk.has_cert, wk.tab,
+    )  # fmt: skip
 
 
 @njit(cache=True, _nrt=False)
 def _newton(pr, wk, D, bmax, rmax, maxit, info):
     """The Newton loop from the current iterate; returns (status, iterations, line steps)."""
-    tols, x, wt, F, dlt, b = pr.tols, wk.x, wk.wt, wk.F, wk.dlt, wk.b
+    tols, wt, F, dlt, b = pr.tols, wk.wt, wk.F, wk.dlt, wk.b
     tol = tols[TOL_NEWTON]
     kappa = 1e-4
     it = 0
     nls = 0
     misses = 0
     while it < maxit:
+        x = wk.x
         xmax = 0.0
         for j in range(pr.m):
             xmax = max(xmax, abs(x[j]))
@@ -872,7 +874,7 @@ def _newton(pr, wk, D, bmax, rmax, maxit, info):
         elif alpha < 0.25:
             kappa = min(kappa * 10.0, 1e2)
         wk.Dc[0] = Dc
-        _accept(pr, wk)
+        wk = _accept(pr, wk)
     return NO_CONVERGENCE, it, nls
 
 
@@ -1054,6 +1056,7 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
         _pick_start(pr, wk)
     D = _start(pr, wk, scale)
     status, it, nls = _newton(pr, wk, D, bmax, rmax, maxit, info)
+    pr, wk = views(cf, ci, wf, wi)  # the names of the paired halves at the answer
     info[0] = it
     info[3] = nls
     if status != OPTIMAL:
