@@ -549,28 +549,38 @@ def _bound_exceeds(pr, wk, v, btv, rmax):
     btv / (2 rmax): a candidate that fails (every candidate on a feasible load) usually costs
     one or two contacts.
     """
-    offs, kinds, Jbt = pr.offs, pr.kinds, wk.Jbt
     if not btv > 0.0:
         return False
     lim = btv / (2.0 * rmax) if rmax > 0.0 else math.inf
     lim2 = lim * lim
     acc = 0.0
-    zs, xs, AT = wk.zt, wk.xt, pr.AT
+    xs = wk.xt
     for c in range(pr.nc):
-        o = offs[c]
-        s = 3 if kinds[c] == 0 else 4
-        for j in range(o, o + s):
-            t = 0.0
-            for i in range(pr.nrow):
-                t += AT[j, i] * v[i]
-            zs[j] = -0.5 * t
-        kind, mu, d3 = kinds[c], pr.mu[c], pr.d3[c]
-        project_contact(kind, zs[o : o + s], mu, d3, 0.0, xs[o : o + s], Jbt[0], False, wk.ths, c)
+        o, s = _zeta_projection(pr, wk, v, c)
         for j in range(o, o + s):
             acc += xs[j] * xs[j]
         if acc > lim2:
             return False
     return True
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _zeta_projection(pr, wk, v, c):
+    """Contact c's part of zeta = -A^T v / 2 (from the stored A^T) into wk.zt and its
+    projection onto the pure cone K_c into wk.xt; returns the contact's (offset, size)."""
+    o = pr.offs[c]
+    kind = pr.kinds[c]
+    s = 3 if kind == 0 else 4
+    zs, xs, AT = wk.zt, wk.xt, pr.AT
+    for j in range(o, o + s):
+        t = 0.0
+        for i in range(pr.nrow):
+            t += AT[j, i] * v[i]
+        zs[j] = -0.5 * t
+    project_contact(
+        kind, zs[o : o + s], pr.mu[c], pr.d3[c], 0.0, xs[o : o + s], wk.Jbt[0], False, wk.ths, c
+    )
+    return o, s
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -588,8 +598,14 @@ def _exact(pr, wk, v):
             return False
     if not btv > 1e-10 * math.sqrt(bn * vn):
         return False
-    n2, _ = _pure_cone_norm2(pr, wk, v)
-    return n2 == 0.0
+    # P_K(zeta) = 0 contact by contact: a feasible load usually fails at the first contact
+    xs = wk.xt
+    for c in range(pr.nc):
+        o, s = _zeta_projection(pr, wk, v, c)
+        for j in range(o, o + s):
+            if xs[j] != 0.0:
+                return False
+    return True
 
 
 @njit(cache=True, _nrt=False)
