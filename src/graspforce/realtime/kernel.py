@@ -93,7 +93,7 @@ N_TOLS = 5
 #: iterations of the certificate polish
 _POLISH_IT = 12
 #: solved loads kept as warm starts for jumps (nearest b = S g wins, see _pick_start)
-N_TABLE = 128
+N_TABLE = 256
 #: exact infeasibility certificates kept and tried first on every load
 N_CERTS = 8
 #: candidate rays that pass the bound but polish to no exact certificate before UNDECIDED
@@ -159,6 +159,7 @@ class WF(IntEnum):
     PREVB = 26  # (6,) b[:r] of the load the warm start w was solved for
     TABB = 27  # (N_TABLE, 6) a table of solved loads' b[:r] ...
     TABW = 28  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
+    TABN = 29  # (N_TABLE,) |b_e|^2 of the entries
 
 
 class WI(IntEnum):
@@ -169,7 +170,7 @@ class WI(IntEnum):
     STATE = 2  # (2,) [0]: 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the
     # next load); [1]: which half of the paired sections belongs to w
     HAS_CERT = 3  # (2,) certificates in CERT, next one to overwrite
-    TAB = 4  # (2,) table entries in use, next entry to overwrite
+    TAB = 4  # (3,) table entries in use, next entry to overwrite, entry nearest this load
 
 
 _NCF, _NWF, _NWI = len(CF), len(WF), len(WI)
@@ -185,7 +186,7 @@ Problem = namedtuple(
 Work = namedtuple(
     "Work",
     "w wsave b x xt z zt Jb Jbt grad gradt wt H Hf dlt rhs ps x0 x0s wold wold1 wold2 cert "
-    "ax axt th ths B Dc zero vsave prevb tabb tabw F cases casest state has_cert tab",
+    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn F cases casest state has_cert tab",
 )
 
 
@@ -241,8 +242,9 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.PREVB: 6,
         WF.TABB: N_TABLE * 6,
         WF.TABW: N_TABLE * v,
+        WF.TABN: N_TABLE,
     }
-    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 2, WI.HAS_CERT: 2, WI.TAB: 2}
+    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 2, WI.HAS_CERT: 2, WI.TAB: 3}
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
     return cf, wf, wi
@@ -346,6 +348,7 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.PREVB),
         _sec(wf, bw, WF.TABB).reshape((N_TABLE, 6)),
         _sec(wf, bw, WF.TABW).reshape((N_TABLE, nrow)),
+        _sec(wf, bw, WF.TABN),
         _sec(wi, bi, WI.FREE),
         CASES[c],
         CASES[t],
@@ -829,7 +832,7 @@ def _accept(pr, wk):
         wk.w, wk.wsave, wk.b, wk.xt, wk.x, wk.zt, wk.z, wk.Jbt, wk.Jb, wk.gradt, wk.grad,
         wk.wt, wk.H, wk.Hf, wk.dlt, wk.rhs, wk.ps, wk.x0, wk.x0s, wk.wold, wk.wold1, wk.wold2,
         wk.cert, wk.axt, wk.ax, wk.th, wk.ths, wk.B, wk.Dc, wk.zero, wk.vsave, wk.prevb,
-        wk.tabb, wk.tabw, wk.F, wk.casest, wk.cases, wk.state, wk.has_cert, wk.tab,
+        wk.tabb, wk.tabw, wk.tabn, wk.F, wk.casest, wk.cases, wk.state, wk.has_cert, wk.tab,
     )  # fmt: skip
 
 
@@ -944,49 +947,93 @@ def _dist2(pr, b, tb):
     return acc
 
 
+#: weight of the unscaled distance in the table's match: among entries in the load's
+#: direction the one of the nearest magnitude wins
+_PAR_W = 0.05
+#: a previous load within this relative (scaled) distance^2 is kept without a table scan
+_NEAR = 1e-4
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _scaled_match(bb, bt, tt):
+    """(distance, s) of a stored load b_e to b, from bb = |b|^2, bt = b.b_e, tt = |b_e|^2:
+    s = bt / tt >= 0 scales b_e nearest to b, distance |b - s b_e|^2 + _PAR_W |b - b_e|^2."""
+    d = bb - 2.0 * bt + tt
+    if not (bt > 0.0 and tt > 0.0):
+        return d, 1.0
+    s = bt / tt
+    return max(bb - bt * s, 0.0) + _PAR_W * d, s
+
+
 @njit(cache=True, _nrt=False, inline="always")
 def _pick_start(pr, wk):
-    """Warm start from the table entry whose load is nearest (|b - b_e|), if it is nearer
-    than the previous load (whose multipliers w holds); the state is then re-evaluated.
+    """Warm start s w_e from the table entry (or the previous load) whose scaled load
+    s b_e is nearest b; the state is then re-evaluated.
 
-    |b - b_e| is the dual gradient's size at w_e when the active sets agree, so it measures
-    how far Newton has to go; after a jump (a new direction, a set-point step) a table
-    entry near the new load saves most of the iterations.
+    Without f_min and active torque limits the dual is homogeneous in g: w(s b) = s w(b)
+    exactly, so an entry in the new load's direction is the answer up to its scale; with
+    them s w_e is a first-order guess.  An entry must beat the previous load by half.  After
+    a jump (a new direction, a set-point step) an entry near the new load saves most of the
+    Newton iterations; a load near the previous one (a control-rate stream) skips the scan.
+    Records the entry nearest b (unscaled) in tab[2] for :func:`_remember`.
     """
     tab, tabb, w, tabw, state = wk.tab, wk.tabb, wk.w, wk.tabw, wk.state
-    best = _dist2(pr, wk.b, wk.prevb)
+    tabn, b, r = wk.tabn, wk.b, pr.r
+    bb = 0.0
+    bt = 0.0
+    tt = 0.0
+    for i in range(r):
+        bb += b[i] * b[i]
+        bt += b[i] * wk.prevb[i]
+        tt += wk.prevb[i] * wk.prevb[i]
+    best, sbest = _scaled_match(bb, bt, tt)
     pick = -1
-    for e in range(tab[0]):
-        d = _dist2(pr, wk.b, tabb[e])
-        if d < 0.5 * best:
-            best = d
-            pick = e
+    near = (tab[1] - 1) % N_TABLE if tab[0] > 0 else -1  # the last entry written
+    if best > _NEAR * bb:
+        dnear = math.inf
+        for e in range(tab[0]):
+            tb = tabb[e]
+            bt = 0.0
+            for i in range(r):
+                bt += b[i] * tb[i]
+            d, se = _scaled_match(bb, bt, tabn[e])
+            du = bb - 2.0 * bt + tabn[e]
+            if du < dnear:
+                dnear = du
+                near = e
+            if d < 0.5 * best:
+                best = d
+                sbest = se
+                pick = e
+    tab[2] = near
     if pick >= 0:
         for i in range(pr.nrow):
-            w[i] = tabw[pick, i]
+            w[i] = sbest * tabw[pick, i]
+        state[0] = 0
+    elif sbest != 1.0:
+        for i in range(pr.nrow):
+            w[i] *= sbest
         state[0] = 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def _remember(pr, wk):
-    """Keep the solved load (b, w) as the previous load and in the table: it replaces an
-    entry within 10 % of it (so the table stays spread out), else the oldest one."""
+    """Keep the solved load (b, w) as the previous load and in the table: it replaces the
+    entry :func:`_pick_start` found nearest if that is within 5 % of it (so the table stays
+    spread out), else the oldest one."""
     prevb, b, tab, tabb, tabw, w = wk.prevb, wk.b, wk.tab, wk.tabb, wk.tabw, wk.w
     bn = 0.0
     for i in range(pr.r):
         prevb[i] = b[i]
         bn += b[i] ** 2
-    slot = -1
-    for e in range(tab[0]):
-        if _dist2(pr, b, tabb[e]) <= 0.0025 * bn:
-            slot = e
-            break
-    if slot < 0:
+    slot = tab[2]
+    if slot < 0 or _dist2(pr, b, tabb[slot]) > 0.0025 * bn:
         slot = tab[1]
         tab[1] = (slot + 1) % N_TABLE
         tab[0] = min(tab[0] + 1, N_TABLE)
     for i in range(pr.r):
         tabb[slot, i] = b[i]
+    wk.tabn[slot] = bn
     for i in range(pr.nrow):
         tabw[slot, i] = w[i]
 
