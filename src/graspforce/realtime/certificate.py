@@ -19,7 +19,7 @@ import numpy as np
 
 from ..solution import Certificate, Solution
 
-__all__ = ["LazySolution", "certificate_from_kernel"]
+__all__ = ["LazySolution", "certificate_from_kernel", "optimal_solution"]
 
 
 class LazySolution(Solution):
@@ -37,6 +37,29 @@ class LazySolution(Solution):
     @certificate.setter
     def certificate(self, value: Certificate | None) -> None:
         self.__dict__["_certificate"] = value
+
+
+def optimal_solution(
+    problem, wrench, lam, objective: float, solve_time: float, iterations: int, make
+) -> LazySolution:
+    """The real-time "optimal" answer, built without the dataclass __init__ (part of the timed
+    call): the same fields as ``LazySolution(problem, wrench, lam, "optimal", "realtime", ...)``
+    (the status is known valid), with ``make()`` building the certificate on first access."""
+    sol = object.__new__(LazySolution)
+    sol.__dict__.update(
+        problem=problem,
+        wrench=wrench,
+        lam=lam,
+        status="optimal",
+        method="realtime",
+        objective=objective,
+        solve_time=solve_time,
+        iterations=iterations,
+        info={"fallback": False},
+        _certificate=None,
+        _make_certificate=make,
+    )
+    return sol
 
 
 def certificate_from_kernel(problem, wrench, lam, w, S, torque_rows) -> Certificate:

@@ -21,7 +21,7 @@ from ..errors import DimensionError, InputError
 from ..problem import TOLERANCES, ForceProblem, Solution
 from ..solution import Certificate
 from . import kernel as K
-from .certificate import LazySolution, certificate_from_kernel
+from .certificate import certificate_from_kernel, optimal_solution
 from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
@@ -447,24 +447,13 @@ class RealtimeSolver:
         if code == K.BAD_INPUT:
             raise InputError(f"wrench must contain only finite numbers, got {g.tolist()!r}")
         if code == K.OPTIMAL:
-            sol = LazySolution(
-                p,
-                g,
-                lam,
-                "optimal",
-                "realtime",
-                objective=float(info[2]),  # |lambda|^2, summed by the kernel's check
-                solve_time=elapsed,
-                iterations=int(info[0]),
-                info={"fallback": False},
-            )
             if batch:  # w of this member is gone: multipliers from the primal answer
                 make = lambda: Certificate.from_primal(p, g, lam)  # noqa: E731
             else:
                 w = self._w.copy()
                 make = lambda: certificate_from_kernel(p, g, lam, w, *self._dual_map)  # noqa: E731
-            sol.__dict__["_make_certificate"] = make
-            return sol
+            # |lambda|^2 summed by the kernel's check
+            return optimal_solution(p, g, lam, float(info[2]), elapsed, int(info[0]), make)
         if code in (K.INFEASIBLE, K.OUTSIDE_RANGE):
             self.stats["infeasible"] += 1
             extra: dict[str, Any] = {"fallback": False, "reason": _REASON[code]}
