@@ -363,18 +363,22 @@ def views(cf, ci, wf, wi):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _evaluate(pr, w, x0, z, x, Jb, ax, th, cases, fmin, jac):
-    """:func:`_evaluate_arrays` on the problem's arrays."""
-    return _evaluate_arrays(
-        pr.A, pr.AT, pr.nrow, pr.m, pr.nc, pr.kinds, pr.offs, pr.mu, pr.d3, pr.f,
-        w, x0, z, x, Jb, ax, th, cases, fmin, jac,
+def _evaluate(pr, w, x0, z, x, Jb, ax, th, cases, fmin, jac, want_ax=True):
+    """:func:`_evaluate_arrays` on the problem's arrays, then ax = A x (:func:`_times_x`)
+    unless ``want_ax`` is False (a line-search trial that is tested on D alone)."""
+    Dc = _evaluate_arrays(
+        pr.A, pr.nrow, pr.m, pr.nc, pr.kinds, pr.offs, pr.mu, pr.d3, pr.f,
+        w, x0, z, x, Jb, th, cases, fmin, jac,
     )  # fmt: skip
+    if want_ax:
+        _times_x(pr.AT, pr.nrow, pr.m, x, ax)
+    return Dc
 
 
 @njit(cache=True, _nrt=False)
-def _evaluate_arrays(A, AT, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, Jb, ax, th,
-                     cases, fmin, jac):  # fmt: skip
-    """x(w) = P_C(z), z = x0 - A^T w / 2, ax = A x, the cases; returns the b-free part of D.
+def _evaluate_arrays(A, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, Jb, th, cases,
+                     fmin, jac):  # fmt: skip
+    """x(w) = P_C(z), z = x0 - A^T w / 2, the cases; returns the b-free part of D.
 
     D(w) = b^T w + that part and grad D = b + ax (see :func:`_combine`): kept apart so the
     state at the previous answer serves the next load unchanged.  ``fmin`` False projects on
@@ -398,14 +402,19 @@ def _evaluate_arrays(A, AT, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, J
         )
         for j in range(o, o + s):
             Dc += (x[j] - z[j]) ** 2 - z[j] ** 2
+    return Dc
+
+
+@njit(cache=True, _nrt=False)
+def _times_x(AT, nrow, m, x, ax):
+    """ax = A x by column axpys (A^T stored): vectorised, released contacts skipped."""
     for i in range(nrow):
         ax[i] = 0.0
-    for j in range(m):  # column axpys (A^T stored): vectorised, released contacts skipped
+    for j in range(m):
         xj = x[j]
         if xj != 0.0:
             for i in range(nrow):
                 ax[i] += xj * AT[j, i]
-    return Dc
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -798,8 +807,11 @@ def _line_search(pr, wk, nF, D, pg, sc):
     Near the optimum D's round-off hides the increase, so a halved projected gradient is
     accepted too.
     """
-    dlt, grad = wk.dlt, wk.grad
+    dlt, grad, b = wk.dlt, wk.grad, wk.b
     r, nrow, w, wt, F = pr.r, pr.nrow, wk.w, wk.wt, wk.F
+    # far from the optimum a trial is judged on D alone: A x (half an evaluation's work on a
+    # grasp with many torque rows) only for the accepted one
+    near = pg <= 1e-5 * sc
     alpha = 1.0
     for _ls in range(60):
         for i in range(nrow):
@@ -808,14 +820,23 @@ def _line_search(pr, wk, nF, D, pg, sc):
             i = F[a]
             v = w[i] + alpha * dlt[a]
             wt[i] = v if (i < r or v > 0.0) else 0.0
-        Dct = _evaluate(pr, wt, wk.x0, wk.zt, wk.xt, wk.Jbt, wk.axt, wk.th, wk.casest, True, True)
-        Dt = _combine(wk.b, wt, wk.axt, wk.gradt, nrow, Dct)
+        Dct = _evaluate(
+            pr, wt, wk.x0, wk.zt, wk.xt, wk.Jbt, wk.axt, wk.th, wk.casest, True, True, near
+        )
+        Dt = Dct
         slope = 0.0
         for i in range(nrow):
+            Dt += b[i] * wt[i]
             slope += grad[i] * (wt[i] - w[i])
-        pgt = _proj_grad(wt, wk.gradt, r, nrow)
-        if Dt >= D + 1e-4 * slope or (pgt <= 0.5 * pg and pg <= 1e-5 * sc):
+        if Dt >= D + 1e-4 * slope:
+            if not near:
+                _times_x(pr.AT, nrow, pr.m, wk.xt, wk.axt)
+            _combine(b, wt, wk.axt, wk.gradt, nrow, Dct)
             return True, alpha, Dt, Dct, _ls + 1
+        if near:
+            _combine(b, wt, wk.axt, wk.gradt, nrow, Dct)
+            if _proj_grad(wt, wk.gradt, r, nrow) <= 0.5 * pg:
+                return True, alpha, Dt, Dct, _ls + 1
         alpha *= 0.5
     return False, alpha, D, 0.0, 60
 
