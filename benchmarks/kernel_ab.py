@@ -1,6 +1,6 @@
 """Same-process A/B of the real-time kernel: this checkout's against an older commit's.
 
-Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/kernel_ab.py [--old 365813b] [--n 400]
+Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/kernel_ab.py [--old d59e0e5] [--n 400]
 
 The old ``graspforce/realtime`` package is extracted with ``git show <rev>:...`` into a
 temporary directory and imported as ``_rt_old`` (its ``..`` imports rewritten to this
@@ -9,10 +9,12 @@ checkout's ``graspforce``), so both kernels run on the same problems and loads i
 - ``hf4 cold``    seeded random 4-contact hard grasps (tests/_rt_grasps.py), one random load
                   each, solver reset before every load (no warm start);
 - ``cyl sweep``   the paper's cylinder grasp, soft contacts, its load sweep in order;
-- ``cyl random``  the same loads in a seeded random order.
+- ``cyl random``  the same loads in a seeded random order;
+- ``cyl carry``   the 1 kHz carry trajectory of ``benchmarks/realtime.py``.
 
-For each: median and p99 [us] of the bare kernel call (``solve_one`` on the solver's buffers)
-and of ``RealtimeSolver.solve`` wall time, median / max iterations, and status agreement
+For each: median and p99 [us] of the bare kernel call (``solve_one`` on the solver's buffers),
+of ``RealtimeSolver.solve`` wall time and of its thread CPU time (best of the repeats per
+load), median / p99 / max Newton iterations and line-search evaluations, and status agreement
 between old and new.  The garbage collector is off while timing.  A figure, not a test.
 """
 
@@ -32,20 +34,26 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import graspforce as gf  # noqa: E402
 from _rt_grasps import random_loads, rt_problem  # noqa: E402
 from graspforce.realtime import kernel as K_new  # noqa: E402
 from graspforce.realtime.solver import RealtimeSolver as New  # noqa: E402
 
-FILES = ("__init__.py", "cones.py", "kernel.py", "solver.py", "track.py")
-
 
 def load_old(rev: str):
     """Import ``rev``'s realtime package as ``_rt_old``; returns (RealtimeSolver, kernel)."""
     tmp = Path(tempfile.mkdtemp(prefix="kernel_ab_")) / "_rt_old"
     tmp.mkdir()
-    for f in FILES:
+    files = subprocess.run(
+        ["git", "ls-tree", "--name-only", f"{rev}:src/graspforce/realtime/"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    for f in (f for f in files if f.endswith(".py")):
         src = subprocess.run(
             ["git", "show", f"{rev}:src/graspforce/realtime/{f}"],
             cwd=ROOT,
@@ -65,7 +73,7 @@ def time_kernel(rt, kern, loads, cold: bool):
     lam = np.empty(rt.problem.n_vars)
     cf, ci, wf, wi = rt._cf, rt._ci, rt._wf, rt._wi
     out = np.empty(len(loads))
-    its = np.empty(len(loads), dtype=int)
+    its = np.empty((2, len(loads)), dtype=int)
     codes = np.empty(len(loads), dtype=int)
     rt.reset()
     for t, g in enumerate(loads):
@@ -74,23 +82,31 @@ def time_kernel(rt, kern, loads, cold: bool):
         t0 = time.perf_counter()
         codes[t] = kern.solve_one(g, cf, ci, wf, wi, lam, rt.max_iter, rt._info)
         out[t] = time.perf_counter() - t0
-        its[t] = rt._info[0]
+        its[:, t] = rt._info[0], rt._info[3]  # iterations, line-search evaluations
     return out, its, codes
 
 
 def time_solve(rt, loads, cold: bool):
-    """RealtimeSolver.solve wall time per load [s] and the statuses."""
+    """RealtimeSolver.solve wall and thread CPU time per load [s] and the statuses."""
     out = np.empty(len(loads))
+    cpu = np.empty(len(loads))
     st = []
     rt.reset()
     for t, g in enumerate(loads):
         if cold:
             rt.reset()
+        c0 = time.thread_time_ns()
         t0 = time.perf_counter()
         s = rt.solve(g)
         out[t] = time.perf_counter() - t0
+        cpu[t] = 1e-9 * (time.thread_time_ns() - c0)
         st.append(s.status)
-    return out, st
+    return out, cpu, st
+
+
+def best(runs, n: int, repeat: int) -> np.ndarray:
+    """The best of the repeats, load by load."""
+    return np.min(np.concatenate(runs).reshape(repeat, n), axis=0)
 
 
 def us(a):
@@ -107,43 +123,55 @@ def streams(n: int):
     p = sc.problem
     sweep = np.ascontiguousarray(gf.scenarios.loads("cylinder"), dtype=float)
     rnd = sweep[np.random.default_rng(2026).permutation(len(sweep))]
+    from realtime import carry_loads  # benchmarks/realtime.py
+
     return [
         ("hf4 cold", hf, True),
         ("cyl sweep", [(p, sweep)], False),
         ("cyl random", [(p, rnd)], False),
+        ("cyl carry", [(p, np.ascontiguousarray(carry_loads(sc)))], False),
     ]
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--old", default="365813b")
+    ap.add_argument("--old", default="d59e0e5")
     ap.add_argument("--n", type=int, default=400, help="hf4 loads (20 per grasp)")
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     Old, K_old = load_old(args.old)
     print(f"kernel A/B: old = {args.old}, new = this checkout  (times in us: median p99)")
-    print(f"{'stream':11s} {'impl':4s} {'kernel call':>15s} {'rt.solve':>15s} {'iters':>9s}")
+    print(
+        f"{'stream':11s} {'impl':4s} {'kernel call':>15s} {'rt.solve':>15s} "
+        f"{'rt.solve cpu':>15s} {'iters med/p99/max':>18s} {'line evals':>12s}"
+    )
+    impls = (("old", Old, K_old), ("new", New, K_new))
     for name, cases, cold in streams(args.n):
-        res = {}
-        for impl, cls, kern in (("old", Old, K_old), ("new", New, K_new)):
-            solvers = [(cls(p), loads) for p, loads in cases]
-            kt, st, its, codes = [], [], [], []
-            gc.disable()
-            for _ in range(args.repeat):  # interleaved repeats: best of each load
-                for rt, loads in solvers:
+        nl = sum(len(lo) for _, lo in cases)
+        solvers = {impl: [(cls(p), loads) for p, loads in cases] for impl, cls, _ in impls}
+        # per impl: kernel times, solve times, solve cpu, iterations, codes
+        runs = {impl: ([], [], [], [], []) for impl, _, _ in impls}
+        gc.disable()
+        for _ in range(args.repeat):  # old and new interleaved: the same machine load
+            for impl, _, kern in impls:
+                kt, st, sc, its, codes = runs[impl]
+                for rt, loads in solvers[impl]:
                     a, i, c = time_kernel(rt, kern, loads, cold)
                     kt.append(a)
                     its.append(i)
                     codes.append(c)
-                    b, _ = time_solve(rt, loads, cold)
+                    b, bc, _ = time_solve(rt, loads, cold)
                     st.append(b)
-            gc.enable()
-            nl = sum(len(lo) for _, lo in cases)
-            kt = np.min(np.concatenate(kt).reshape(args.repeat, nl), axis=0)
-            stt = np.min(np.concatenate(st).reshape(args.repeat, nl), axis=0)
-            it = np.concatenate(its)[:nl]
+                    sc.append(bc)
+        gc.enable()
+        res = {}
+        for impl, _, _ in impls:
+            kt, st, sc, its, codes = runs[impl]
+            it = np.concatenate(its, axis=1)[:, :nl]
             res[impl] = np.concatenate(codes)[:nl]
-            print(f"{name:11s} {impl:4s} {us(kt)} {us(stt)} {int(np.median(it)):4d} {it.max():4d}")
+            q = lambda a: f"{np.median(a):.0f}/{np.percentile(a, 99):.0f}/{a.max()}"  # noqa: E731
+            times = " ".join(us(best(x, nl, args.repeat)) for x in (kt, st, sc))
+            print(f"{name:11s} {impl:4s} {times} {q(it[0]):>18s} {q(it[1]):>12s}", flush=True)
         same = int(np.sum((res["old"] == 0) == (res["new"] == 0)))
         print(f"{'':11s} optimal-or-not agreement old/new: {same}/{len(res['new'])}")
 
