@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import gc
+import os
 import sys
 import time
 from pathlib import Path
@@ -144,7 +145,7 @@ def bench(label: str, p: gf.ForceProblem, loads: np.ndarray, n_cvxpy: int) -> di
         t_into, c_into = timed(lambda g: rt.solve_into(g, out), loads)
         fallback_into, infeasible = rt.stats["fallback"], rt.stats["infeasible"]
         rt.reset()
-        t_solve, _ = timed(rt.solve, loads)
+        t_solve, c_solve = timed(rt.solve, loads)
         t_socp, c_socp = timed(socp.solve, loads)
         t_cvx = None
         if n_cvxpy > 0:
@@ -161,6 +162,7 @@ def bench(label: str, p: gf.ForceProblem, loads: np.ndarray, n_cvxpy: int) -> di
         "into": stats(t_into),
         "socp": stats(t_socp),
         "into_cpu": stats(c_into),
+        "solve_cpu": stats(c_solve),
         "socp_cpu": stats(c_socp),
         "cvxpy": None if t_cvx is None else stats(t_cvx),
         "fallback": fallback_into,
@@ -177,7 +179,7 @@ def bench(label: str, p: gf.ForceProblem, loads: np.ndarray, n_cvxpy: int) -> di
         f"{label:<20} {len(loads):>5} {fmt(row['into']):>22} {fmt(row['solve']):>22} "
         f"{fmt(row['socp']):>22} {fmt(row['cvxpy']):>22} {ratio:>6.0f}x {ratio_cvx:>6} "
         f"{fallback_into:>4} {infeasible:>5} {mism:>4} {row['worst_rel']:>9.1e}   "
-        f"cpu: {fmt(row['into_cpu'])} {fmt(row['socp_cpu'])}   "
+        f"cpu: {fmt(row['into_cpu'])} {fmt(row['solve_cpu'])} {fmt(row['socp_cpu'])}   "
         f"newton it: {np.median(its):.0f}/{np.percentile(its, 99):.0f}/{its.max()}",
         flush=True,
     )
@@ -202,8 +204,10 @@ def main() -> None:
     print(
         f"{'grasp':<20} {'loads':>5} {'rt.into':>22} {'rt.solve':>22} {'socp prebuilt':>22} "
         f"{'cvxpy param':>22} {'socp/':>7} {'cvx/':>6} {'fb':>4} {'infs':>5} {'mism':>4} "
-        f"{'rel':>9}   cpu: {'rt.into':>22} {'socp':>22}   newton it: med/p99/max"
+        f"{'rel':>9}   cpu: {'rt.into':>22} {'rt.solve':>22} {'socp':>22}   "
+        "newton it: med/p99/max"
     )
+    print(f"load average at start (1/5/15 min): {os.getloadavg()}")
     rows = []
     if not args.no_paper:
         try:
@@ -259,6 +263,7 @@ def main() -> None:
         f"{sum(r['unverified'] for r in rows)}; worst relative objective difference: "
         f"{max(r['worst_rel'] for r in rows):.1e}"
     )
+    print(f"load average at end (1/5/15 min): {os.getloadavg()}")
     print("\nNewton iterations per load (realtime, sweep order; count: loads):")
     for r in rows:
         h = np.bincount(r["iters"])

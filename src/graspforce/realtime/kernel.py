@@ -971,7 +971,7 @@ def _dist2(pr, b, tb):
 #: weight of the unscaled distance in the table's match: among entries in the load's
 #: direction the one of the nearest magnitude wins
 _PAR_W = 0.05
-#: a previous load within this relative (scaled) distance^2 is kept without a table scan
+#: a previous load within this relative distance^2 is kept without a table scan
 _NEAR = 1e-4
 
 
@@ -988,15 +988,16 @@ def _scaled_match(bb, bt, tt):
 
 @njit(cache=True, _nrt=False, inline="always")
 def _pick_start(pr, wk):
-    """Warm start s w_e from the table entry (or the previous load) whose scaled load
-    s b_e is nearest b; the state is then re-evaluated.
+    """Warm start s w_e from the table entry whose scaled load s b_e is nearest b, if it is
+    nearer than the previous load by half (whose w and saved evaluation are kept otherwise);
+    the state is then re-evaluated.
 
     Without f_min and active torque limits the dual is homogeneous in g: w(s b) = s w(b)
     exactly, so an entry in the new load's direction is the answer up to its scale; with
-    them s w_e is a first-order guess.  An entry must beat the previous load by half.  After
-    a jump (a new direction, a set-point step) an entry near the new load saves most of the
-    Newton iterations; a load near the previous one (a control-rate stream) skips the scan.
-    Records the entry nearest b (unscaled) in tab[2] for :func:`_remember`.
+    them s w_e is a first-order guess.  After a jump (a new direction, a set-point step) an
+    entry near the new load saves most of the Newton iterations; a load within 1 % of the
+    previous one (a control-rate stream) skips the scan.  Records the entry nearest b
+    (unscaled) in tab[2] for :func:`_remember`.
     """
     tab, tabb, w, tabw, state = wk.tab, wk.tabb, wk.w, wk.tabw, wk.state
     tabn, b, r = wk.tabn, wk.b, pr.r
@@ -1007,7 +1008,8 @@ def _pick_start(pr, wk):
         bb += b[i] * b[i]
         bt += b[i] * wk.prevb[i]
         tt += wk.prevb[i] * wk.prevb[i]
-    best, sbest = _scaled_match(bb, bt, tt)
+    best = bb - 2.0 * bt + tt  # unscaled: w and its saved evaluation are reused as they are
+    sbest = 1.0
     pick = -1
     near = (tab[1] - 1) % N_TABLE if tab[0] > 0 else -1  # the last entry written
     if best > _NEAR * bb:
@@ -1030,10 +1032,6 @@ def _pick_start(pr, wk):
     if pick >= 0:
         for i in range(pr.nrow):
             w[i] = sbest * tabw[pick, i]
-        state[0] = 0
-    elif sbest != 1.0:
-        for i in range(pr.nrow):
-            w[i] *= sbest
         state[0] = 0
 
 
