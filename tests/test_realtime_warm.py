@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _rt_grasps import rt_problem
 
+from _rt_grasps import rt_problem
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
