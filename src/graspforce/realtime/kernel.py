@@ -125,9 +125,10 @@ class WF(IntEnum):
     """Scratch float sections of wf.
 
     The evaluation at w (x, z, Jb, grad, ax and the int cases) and at the line search's
-    trial point share one section each, two halves: :func:`views` names the half that
-    belongs to w (``state[1]``) x, z, ... and the other xt, zt, ..., and :func:`_flip`
-    makes an accepted trial point the iterate by swapping the names, not the data.
+    trial point share one section each, two halves: :func:`views` names the first x, z, ...
+    and the second xt, zt, ...; :func:`_accept` copies an accepted trial point's half over
+    w's.  (Swapping the names instead of copying was measured slower: the loop-carried
+    tuple of views costs more than the copy of ~500 numbers.)
     """
 
     W = 0  # (nrow,) multipliers: the warm start in, the answer's out
@@ -167,8 +168,7 @@ class WI(IntEnum):
 
     FREE = 0  # (nrow,) free rows
     CASES = 1  # (2, nc) projection cases at w and at the trial point (see WF)
-    STATE = 2  # (2,) [0]: 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the
-    # next load); [1]: which half of the paired sections belongs to w
+    STATE = 2  # (1,) 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the next load)
     HAS_CERT = 3  # (2,) certificates in CERT, next one to overwrite
     TAB = 4  # (3,) table entries in use, next entry to overwrite, entry nearest this load
 
@@ -244,7 +244,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.TABW: N_TABLE * v,
         WF.TABN: N_TABLE,
     }
-    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 2, WI.HAS_CERT: 2, WI.TAB: 3}
+    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 3}
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
     return cf, wf, wi
@@ -306,7 +306,7 @@ def views(cf, ci, wf, wi):
         ci[6] != 0,
     )
     state = _sec(wi, bi, WI.STATE)
-    c, t = state[1], 1 - state[1]  # the halves of w and of the trial point
+    c, t = 0, 1  # the halves of w and of the trial point
     X = _sec(wf, bw, WF.X).reshape((2, m))
     Z = _sec(wf, bw, WF.Z).reshape((2, m))
     JB = _sec(wf, bw, WF.JB).reshape((2, nc, 4, 4))
@@ -843,18 +843,22 @@ def _line_search(pr, wk, nF, D, pg, sc):
 
 @njit(cache=True, _nrt=False, inline="always")
 def _accept(pr, wk):
-    """The trial point becomes the iterate: w = wt, and the paired sections' halves swap
-    names (x <-> xt, ...: no copy); returns the renamed Work."""
-    w, wt = wk.w, wk.wt
+    """The trial point becomes the iterate (w, and the trial halves of x, z, Jb, grad, ax,
+    cases copied over w's)."""
+    w, wt, grad, gradt, ax, axt, x, xt = wk.w, wk.wt, wk.grad, wk.gradt, wk.ax, wk.axt, wk.x, wk.xt
+    z, zt, cases, casest, Jb, Jbt = wk.z, wk.zt, wk.cases, wk.casest, wk.Jb, wk.Jbt
     for i in range(pr.nrow):
         w[i] = wt[i]
-    wk.state[1] = 1 - wk.state[1]
-    return Work(
-        wk.w, wk.wsave, wk.b, wk.xt, wk.x, wk.zt, wk.z, wk.Jbt, wk.Jb, wk.gradt, wk.grad,
-        wk.wt, wk.H, wk.Hf, wk.dlt, wk.rhs, wk.ps, wk.x0, wk.x0s, wk.wold, wk.wold1, wk.wold2,
-        wk.cert, wk.axt, wk.ax, wk.th, wk.ths, wk.B, wk.Dc, wk.zero, wk.vsave, wk.prevb,
-        wk.tabb, wk.tabw, wk.tabn, wk.F, wk.casest, wk.cases, wk.state, wk.has_cert, wk.tab,
-    )  # fmt: skip
+        grad[i] = gradt[i]
+        ax[i] = axt[i]
+    for j in range(pr.m):
+        x[j] = xt[j]
+        z[j] = zt[j]
+    for c in range(pr.nc):
+        cases[c] = casest[c]
+        for a in range(4):
+            for bb in range(4):
+                Jb[c, a, bb] = Jbt[c, a, bb]
 
 
 @njit(cache=True, _nrt=False)
@@ -914,7 +918,7 @@ def _newton(pr, wk, D, bmax, rmax, maxit, info):
         elif alpha < 0.25:
             kappa = min(kappa * 10.0, 1e2)
         wk.Dc[0] = Dc
-        wk = _accept(pr, wk)
+        _accept(pr, wk)
     return NO_CONVERGENCE, it, nls
 
 
@@ -1138,7 +1142,6 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
         _pick_start(pr, wk)
     D = _start(pr, wk, scale)
     status, it, nls = _newton(pr, wk, D, bmax, rmax, maxit, info)
-    pr, wk = views(cf, ci, wf, wi)  # the names of the paired halves at the answer
     info[0] = it
     info[3] = nls
     if status != OPTIMAL:
