@@ -176,6 +176,10 @@ def _grasp_matrix(pos, frames, kind, center, lo, hi, m):
     return G
 
 
+# numba caches this function with kernel.solve_one compiled into it, keyed on THIS file's
+# timestamp only: after a change of kernel.py alone an existing checkout's cache
+# (realtime/__pycache__/batch.*.nbi/.nbc) is stale and must be deleted (a fresh install or
+# clone has none).
 @njit(cache=True)
 def _solve_member(i, pos, frames, mu, kind, tors, centers, start, sizes, index, tab, gs,
                   tols, maxit, lam):  # fmt: skip
