@@ -93,7 +93,7 @@ N_TOLS = 5
 #: iterations of the certificate polish
 _POLISH_IT = 12
 #: solved loads kept as warm starts for jumps (nearest b = S g wins, see _pick_start)
-N_TABLE = 128
+N_TABLE = 256
 #: exact infeasibility certificates kept and tried first on every load
 N_CERTS = 8
 #: candidate rays that pass the bound but polish to no exact certificate before UNDECIDED
@@ -122,53 +122,55 @@ class CF(IntEnum):
 
 
 class WF(IntEnum):
-    """Scratch float sections of wf (x*t / *t: the line search's trial copies)."""
+    """Scratch float sections of wf.
+
+    The evaluation at w (x, z, Jb, grad, ax and the int cases) and at the line search's
+    trial point share one section each, two halves: :func:`views` names the first x, z, ...
+    and the second xt, zt, ...; :func:`_accept` copies an accepted trial point's half over
+    w's.  (Swapping the names instead of copying was measured slower: the loop-carried
+    tuple of views costs more than the copy of ~500 numbers.)
+    """
 
     W = 0  # (nrow,) multipliers: the warm start in, the answer's out
     WSAVE = 1  # (nrow,) the warm start, restored when a solve fails
     B = 2  # (nrow,)
-    X = 3  # (m,) x(w)
-    XT = 4
-    Z = 5  # (m,) z(w)
-    ZT = 6
-    JB = 7  # (nc, 4, 4) projection Jacobians
-    JBT = 8
-    GRAD = 9  # (nrow,)
-    GRADT = 10
-    WT = 11  # (nrow,) trial w / candidate ray
-    H = 12  # (nrow, nrow) Cholesky factor
-    HF = 13  # (nrow, nrow) H_FF kept for retries
-    DLT = 14  # (nrow,) Newton direction (free rows)
-    RHS = 15  # (max(nrow, 6),)
-    PS = 16  # (nrow,) second solve of the polish
-    X0 = 17  # (m,) smoothing target (0 unless tracking with smoothness)
-    X0S = 18  # (m,) the x0 of the saved state
-    WOLD = 19  # (nrow,) w eight iterations ago
-    WOLD1 = 20  # (nrow,) w one and two iterations ago
-    WOLD2 = 21
-    CERT = 22  # (N_CERTS, nrow) the last exact infeasibility certificates
-    AX = 23  # (nrow,) A x
-    AXT = 24
-    THETA = 25  # (nc,) soft contacts' cone roots at the last evaluation
-    THETAS = 26  # (nc,) roots of the certificate tests
-    BMAT = 27  # (nrow, m) A_F dP
-    DC = 28  # (1,) the b-free part of D at the saved state
-    ZERO = 29  # (m,) zeros: the x0 of the pure cones (certificate tests)
-    VSAVE = 30  # (nrow,) the polish's last ray
-    PREVB = 31  # (6,) b[:r] of the load the warm start w was solved for
-    TABB = 32  # (N_TABLE, 6) a table of solved loads' b[:r] ...
-    TABW = 33  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
+    X = 3  # (2, m) x(w) and at the trial point
+    Z = 4  # (2, m) z(w), z = x0 - A^T w / 2
+    JB = 5  # (2, nc, 4, 4) projection Jacobians
+    GRAD = 6  # (2, nrow) grad D
+    AX = 7  # (2, nrow) A x
+    WT = 8  # (nrow,) trial w / candidate ray
+    H = 9  # (nrow, nrow) Cholesky factor
+    HF = 10  # (nrow, nrow) H_FF kept for retries
+    DLT = 11  # (nrow,) Newton direction (free rows)
+    RHS = 12  # (max(nrow, 6),)
+    PS = 13  # (nrow,) second solve of the polish
+    X0 = 14  # (m,) smoothing target (0 unless tracking with smoothness)
+    X0S = 15  # (m,) the x0 of the saved state
+    WOLD = 16  # (nrow,) w eight iterations ago
+    WOLD1 = 17  # (nrow,) w one and two iterations ago
+    WOLD2 = 18
+    CERT = 19  # (N_CERTS, nrow) the last exact infeasibility certificates
+    THETA = 20  # (nc,) soft contacts' cone roots at the last evaluation
+    THETAS = 21  # (nc,) roots of the certificate tests
+    BMAT = 22  # (nrow, m) A_F dP
+    DC = 23  # (1,) the b-free part of D at the saved state
+    ZERO = 24  # (m,) zeros: the x0 of the pure cones (certificate tests)
+    VSAVE = 25  # (nrow,) the polish's last ray
+    PREVB = 26  # (6,) b[:r] of the load the warm start w was solved for
+    TABB = 27  # (N_TABLE, 6) a table of solved loads' b[:r] ...
+    TABW = 28  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
+    TABN = 29  # (N_TABLE,) |b_e|^2 of the entries
 
 
 class WI(IntEnum):
     """Scratch int sections of wi."""
 
     FREE = 0  # (nrow,) free rows
-    CASES = 1  # (nc,) projection cases
-    CASEST = 2
-    STATE = 3  # (1,) 1: x, z, Jb, ax, cases, DC are those of w (reusable on the next load)
-    HAS_CERT = 4  # (2,) certificates in CERT, next one to overwrite
-    TAB = 5  # (2,) table entries in use, next entry to overwrite
+    CASES = 1  # (2, nc) projection cases at w and at the trial point (see WF)
+    STATE = 2  # (1,) 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the next load)
+    HAS_CERT = 3  # (2,) certificates in CERT, next one to overwrite
+    TAB = 4  # (3,) table entries in use, next entry to overwrite, entry nearest this load
 
 
 _NCF, _NWF, _NWI = len(CF), len(WF), len(WI)
@@ -184,7 +186,7 @@ Problem = namedtuple(
 Work = namedtuple(
     "Work",
     "w wsave b x xt z zt Jb Jbt grad gradt wt H Hf dlt rhs ps x0 x0s wold wold1 wold2 cert "
-    "ax axt th ths B Dc zero vsave prevb tabb tabw F cases casest state has_cert tab",
+    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn F cases casest state has_cert tab",
 )
 
 
@@ -214,14 +216,11 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.W: v,
         WF.WSAVE: v,
         WF.B: v,
-        WF.X: m,
-        WF.XT: m,
-        WF.Z: m,
-        WF.ZT: m,
-        WF.JB: nc * 16,
-        WF.JBT: nc * 16,
-        WF.GRAD: v,
-        WF.GRADT: v,
+        WF.X: 2 * m,
+        WF.Z: 2 * m,
+        WF.JB: 2 * nc * 16,
+        WF.GRAD: 2 * v,
+        WF.AX: 2 * v,
         WF.WT: v,
         WF.H: s,
         WF.HF: s,
@@ -234,8 +233,6 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.WOLD1: v,
         WF.WOLD2: v,
         WF.CERT: N_CERTS * v,
-        WF.AX: v,
-        WF.AXT: v,
         WF.THETA: nc,
         WF.THETAS: nc,
         WF.BMAT: nrow * m,
@@ -245,8 +242,9 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.PREVB: 6,
         WF.TABB: N_TABLE * 6,
         WF.TABW: N_TABLE * v,
+        WF.TABN: N_TABLE,
     }
-    wi = {WI.FREE: v, WI.CASES: nc, WI.CASEST: nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 2}
+    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 3}
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
     return cf, wf, wi
@@ -307,18 +305,26 @@ def views(cf, ci, wf, wi):
         _sec(cf, bc, CF.TOLS),
         ci[6] != 0,
     )
+    state = _sec(wi, bi, WI.STATE)
+    c, t = 0, 1  # the halves of w and of the trial point
+    X = _sec(wf, bw, WF.X).reshape((2, m))
+    Z = _sec(wf, bw, WF.Z).reshape((2, m))
+    JB = _sec(wf, bw, WF.JB).reshape((2, nc, 4, 4))
+    GRAD = _sec(wf, bw, WF.GRAD).reshape((2, nrow))
+    AX = _sec(wf, bw, WF.AX).reshape((2, nrow))
+    CASES = _sec(wi, bi, WI.CASES).reshape((2, nc))
     wk = Work(
         _sec(wf, bw, WF.W),
         _sec(wf, bw, WF.WSAVE),
         _sec(wf, bw, WF.B),
-        _sec(wf, bw, WF.X),
-        _sec(wf, bw, WF.XT),
-        _sec(wf, bw, WF.Z),
-        _sec(wf, bw, WF.ZT),
-        _sec(wf, bw, WF.JB).reshape((nc, 4, 4)),
-        _sec(wf, bw, WF.JBT).reshape((nc, 4, 4)),
-        _sec(wf, bw, WF.GRAD),
-        _sec(wf, bw, WF.GRADT),
+        X[c],
+        X[t],
+        Z[c],
+        Z[t],
+        JB[c],
+        JB[t],
+        GRAD[c],
+        GRAD[t],
         _sec(wf, bw, WF.WT),
         _sec(wf, bw, WF.H).reshape((nrow, nrow)),
         _sec(wf, bw, WF.HF).reshape((nrow, nrow)),
@@ -331,8 +337,8 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.WOLD1),
         _sec(wf, bw, WF.WOLD2),
         _sec(wf, bw, WF.CERT).reshape((N_CERTS, nrow)),
-        _sec(wf, bw, WF.AX),
-        _sec(wf, bw, WF.AXT),
+        AX[c],
+        AX[t],
         _sec(wf, bw, WF.THETA),
         _sec(wf, bw, WF.THETAS),
         _sec(wf, bw, WF.BMAT).reshape((nrow, m)),
@@ -342,10 +348,11 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.PREVB),
         _sec(wf, bw, WF.TABB).reshape((N_TABLE, 6)),
         _sec(wf, bw, WF.TABW).reshape((N_TABLE, nrow)),
+        _sec(wf, bw, WF.TABN),
         _sec(wi, bi, WI.FREE),
-        _sec(wi, bi, WI.CASES),
-        _sec(wi, bi, WI.CASEST),
-        _sec(wi, bi, WI.STATE),
+        CASES[c],
+        CASES[t],
+        state,
         _sec(wi, bi, WI.HAS_CERT),
         _sec(wi, bi, WI.TAB),
     )
@@ -356,18 +363,22 @@ def views(cf, ci, wf, wi):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _evaluate(pr, w, x0, z, x, Jb, ax, th, cases, fmin, jac):
-    """:func:`_evaluate_arrays` on the problem's arrays."""
-    return _evaluate_arrays(
-        pr.A, pr.AT, pr.nrow, pr.m, pr.nc, pr.kinds, pr.offs, pr.mu, pr.d3, pr.f,
-        w, x0, z, x, Jb, ax, th, cases, fmin, jac,
+def _evaluate(pr, w, x0, z, x, Jb, ax, th, cases, fmin, jac, want_ax=True):
+    """:func:`_evaluate_arrays` on the problem's arrays, then ax = A x (:func:`_times_x`)
+    unless ``want_ax`` is False (a line-search trial that is tested on D alone)."""
+    Dc = _evaluate_arrays(
+        pr.A, pr.nrow, pr.m, pr.nc, pr.kinds, pr.offs, pr.mu, pr.d3, pr.f,
+        w, x0, z, x, Jb, th, cases, fmin, jac,
     )  # fmt: skip
+    if want_ax:
+        _times_x(pr.AT, pr.nrow, pr.m, x, ax)
+    return Dc
 
 
 @njit(cache=True, _nrt=False)
-def _evaluate_arrays(A, AT, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, Jb, ax, th,
-                     cases, fmin, jac):  # fmt: skip
-    """x(w) = P_C(z), z = x0 - A^T w / 2, ax = A x, the cases; returns the b-free part of D.
+def _evaluate_arrays(A, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, Jb, th, cases,
+                     fmin, jac):  # fmt: skip
+    """x(w) = P_C(z), z = x0 - A^T w / 2, the cases; returns the b-free part of D.
 
     D(w) = b^T w + that part and grad D = b + ax (see :func:`_combine`): kept apart so the
     state at the previous answer serves the next load unchanged.  ``fmin`` False projects on
@@ -391,14 +402,19 @@ def _evaluate_arrays(A, AT, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, J
         )
         for j in range(o, o + s):
             Dc += (x[j] - z[j]) ** 2 - z[j] ** 2
+    return Dc
+
+
+@njit(cache=True, _nrt=False)
+def _times_x(AT, nrow, m, x, ax):
+    """ax = A x by column axpys (A^T stored): vectorised, released contacts skipped."""
     for i in range(nrow):
         ax[i] = 0.0
-    for j in range(m):  # column axpys (A^T stored): vectorised, released contacts skipped
+    for j in range(m):
         xj = x[j]
         if xj != 0.0:
             for i in range(nrow):
                 ax[i] += xj * AT[j, i]
-    return Dc
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -545,28 +561,38 @@ def _bound_exceeds(pr, wk, v, btv, rmax):
     btv / (2 rmax): a candidate that fails (every candidate on a feasible load) usually costs
     one or two contacts.
     """
-    offs, kinds, Jbt = pr.offs, pr.kinds, wk.Jbt
     if not btv > 0.0:
         return False
     lim = btv / (2.0 * rmax) if rmax > 0.0 else math.inf
     lim2 = lim * lim
     acc = 0.0
-    zs, xs, AT = wk.zt, wk.xt, pr.AT
+    xs = wk.xt
     for c in range(pr.nc):
-        o = offs[c]
-        s = 3 if kinds[c] == 0 else 4
-        for j in range(o, o + s):
-            t = 0.0
-            for i in range(pr.nrow):
-                t += AT[j, i] * v[i]
-            zs[j] = -0.5 * t
-        kind, mu, d3 = kinds[c], pr.mu[c], pr.d3[c]
-        project_contact(kind, zs[o : o + s], mu, d3, 0.0, xs[o : o + s], Jbt[0], False, wk.ths, c)
+        o, s = _zeta_projection(pr, wk, v, c)
         for j in range(o, o + s):
             acc += xs[j] * xs[j]
         if acc > lim2:
             return False
     return True
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _zeta_projection(pr, wk, v, c):
+    """Contact c's part of zeta = -A^T v / 2 (from the stored A^T) into wk.zt and its
+    projection onto the pure cone K_c into wk.xt; returns the contact's (offset, size)."""
+    o = pr.offs[c]
+    kind = pr.kinds[c]
+    s = 3 if kind == 0 else 4
+    zs, xs, AT = wk.zt, wk.xt, pr.AT
+    for j in range(o, o + s):
+        t = 0.0
+        for i in range(pr.nrow):
+            t += AT[j, i] * v[i]
+        zs[j] = -0.5 * t
+    project_contact(
+        kind, zs[o : o + s], pr.mu[c], pr.d3[c], 0.0, xs[o : o + s], wk.Jbt[0], False, wk.ths, c
+    )
+    return o, s
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -584,8 +610,14 @@ def _exact(pr, wk, v):
             return False
     if not btv > 1e-10 * math.sqrt(bn * vn):
         return False
-    n2, _ = _pure_cone_norm2(pr, wk, v)
-    return n2 == 0.0
+    # P_K(zeta) = 0 contact by contact: a feasible load usually fails at the first contact
+    xs = wk.xt
+    for c in range(pr.nc):
+        o, s = _zeta_projection(pr, wk, v, c)
+        for j in range(o, o + s):
+            if xs[j] != 0.0:
+                return False
+    return True
 
 
 @njit(cache=True, _nrt=False)
@@ -775,8 +807,11 @@ def _line_search(pr, wk, nF, D, pg, sc):
     Near the optimum D's round-off hides the increase, so a halved projected gradient is
     accepted too.
     """
-    dlt, grad = wk.dlt, wk.grad
+    dlt, grad, b = wk.dlt, wk.grad, wk.b
     r, nrow, w, wt, F = pr.r, pr.nrow, wk.w, wk.wt, wk.F
+    # far from the optimum a trial is judged on D alone: A x (half an evaluation's work on a
+    # grasp with many torque rows) only for the accepted one
+    near = pg <= 1e-5 * sc
     alpha = 1.0
     for _ls in range(60):
         for i in range(nrow):
@@ -785,21 +820,31 @@ def _line_search(pr, wk, nF, D, pg, sc):
             i = F[a]
             v = w[i] + alpha * dlt[a]
             wt[i] = v if (i < r or v > 0.0) else 0.0
-        Dct = _evaluate(pr, wt, wk.x0, wk.zt, wk.xt, wk.Jbt, wk.axt, wk.th, wk.casest, True, True)
-        Dt = _combine(wk.b, wt, wk.axt, wk.gradt, nrow, Dct)
+        Dct = _evaluate(
+            pr, wt, wk.x0, wk.zt, wk.xt, wk.Jbt, wk.axt, wk.th, wk.casest, True, True, near
+        )
+        Dt = Dct
         slope = 0.0
         for i in range(nrow):
+            Dt += b[i] * wt[i]
             slope += grad[i] * (wt[i] - w[i])
-        pgt = _proj_grad(wt, wk.gradt, r, nrow)
-        if Dt >= D + 1e-4 * slope or (pgt <= 0.5 * pg and pg <= 1e-5 * sc):
+        if Dt >= D + 1e-4 * slope:
+            if not near:
+                _times_x(pr.AT, nrow, pr.m, wk.xt, wk.axt)
+            _combine(b, wt, wk.axt, wk.gradt, nrow, Dct)
             return True, alpha, Dt, Dct, _ls + 1
+        if near:
+            _combine(b, wt, wk.axt, wk.gradt, nrow, Dct)
+            if _proj_grad(wt, wk.gradt, r, nrow) <= 0.5 * pg:
+                return True, alpha, Dt, Dct, _ls + 1
         alpha *= 0.5
     return False, alpha, D, 0.0, 60
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def _accept(pr, wk):
-    """The trial point becomes the iterate (w, grad, ax, x, z, cases, Jb)."""
+    """The trial point becomes the iterate (w, and the trial halves of x, z, Jb, grad, ax,
+    cases copied over w's)."""
     w, wt, grad, gradt, ax, axt, x, xt = wk.w, wk.wt, wk.grad, wk.gradt, wk.ax, wk.axt, wk.x, wk.xt
     z, zt, cases, casest, Jb, Jbt = wk.z, wk.zt, wk.cases, wk.casest, wk.Jb, wk.Jbt
     for i in range(pr.nrow):
@@ -819,13 +864,14 @@ def _accept(pr, wk):
 @njit(cache=True, _nrt=False)
 def _newton(pr, wk, D, bmax, rmax, maxit, info):
     """The Newton loop from the current iterate; returns (status, iterations, line steps)."""
-    tols, x, wt, F, dlt, b = pr.tols, wk.x, wk.wt, wk.F, wk.dlt, wk.b
+    tols, wt, F, dlt, b = pr.tols, wk.wt, wk.F, wk.dlt, wk.b
     tol = tols[TOL_NEWTON]
     kappa = 1e-4
     it = 0
     nls = 0
     misses = 0
     while it < maxit:
+        x = wk.x
         xmax = 0.0
         for j in range(pr.m):
             xmax = max(xmax, abs(x[j]))
@@ -926,49 +972,91 @@ def _dist2(pr, b, tb):
     return acc
 
 
+#: weight of the unscaled distance in the table's match: among entries in the load's
+#: direction the one of the nearest magnitude wins
+_PAR_W = 0.05
+#: a previous load within this relative distance^2 is kept without a table scan
+_NEAR = 1e-4
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _scaled_match(bb, bt, tt):
+    """(distance, s) of a stored load b_e to b, from bb = |b|^2, bt = b.b_e, tt = |b_e|^2:
+    s = bt / tt >= 0 scales b_e nearest to b, distance |b - s b_e|^2 + _PAR_W |b - b_e|^2."""
+    d = bb - 2.0 * bt + tt
+    if not (bt > 0.0 and tt > 0.0):
+        return d, 1.0
+    s = bt / tt
+    return max(bb - bt * s, 0.0) + _PAR_W * d, s
+
+
 @njit(cache=True, _nrt=False, inline="always")
 def _pick_start(pr, wk):
-    """Warm start from the table entry whose load is nearest (|b - b_e|), if it is nearer
-    than the previous load (whose multipliers w holds); the state is then re-evaluated.
+    """Warm start s w_e from the table entry whose scaled load s b_e is nearest b, if it is
+    nearer than the previous load by half (whose w and saved evaluation are kept otherwise);
+    the state is then re-evaluated.
 
-    |b - b_e| is the dual gradient's size at w_e when the active sets agree, so it measures
-    how far Newton has to go; after a jump (a new direction, a set-point step) a table
-    entry near the new load saves most of the iterations.
+    Without f_min and active torque limits the dual is homogeneous in g: w(s b) = s w(b)
+    exactly, so an entry in the new load's direction is the answer up to its scale; with
+    them s w_e is a first-order guess.  After a jump (a new direction, a set-point step) an
+    entry near the new load saves most of the Newton iterations; a load within 1 % of the
+    previous one (a control-rate stream) skips the scan.  Records the entry nearest b
+    (unscaled) in tab[2] for :func:`_remember`.
     """
     tab, tabb, w, tabw, state = wk.tab, wk.tabb, wk.w, wk.tabw, wk.state
-    best = _dist2(pr, wk.b, wk.prevb)
+    tabn, b, r = wk.tabn, wk.b, pr.r
+    bb = 0.0
+    bt = 0.0
+    tt = 0.0
+    for i in range(r):
+        bb += b[i] * b[i]
+        bt += b[i] * wk.prevb[i]
+        tt += wk.prevb[i] * wk.prevb[i]
+    best = bb - 2.0 * bt + tt  # unscaled: w and its saved evaluation are reused as they are
+    sbest = 1.0
     pick = -1
-    for e in range(tab[0]):
-        d = _dist2(pr, wk.b, tabb[e])
-        if d < 0.5 * best:
-            best = d
-            pick = e
+    near = (tab[1] - 1) % N_TABLE if tab[0] > 0 else -1  # the last entry written
+    if best > _NEAR * bb:
+        dnear = math.inf
+        for e in range(tab[0]):
+            tb = tabb[e]
+            bt = 0.0
+            for i in range(r):
+                bt += b[i] * tb[i]
+            d, se = _scaled_match(bb, bt, tabn[e])
+            du = bb - 2.0 * bt + tabn[e]
+            if du < dnear:
+                dnear = du
+                near = e
+            if d < 0.5 * best:
+                best = d
+                sbest = se
+                pick = e
+    tab[2] = near
     if pick >= 0:
         for i in range(pr.nrow):
-            w[i] = tabw[pick, i]
+            w[i] = sbest * tabw[pick, i]
         state[0] = 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def _remember(pr, wk):
-    """Keep the solved load (b, w) as the previous load and in the table: it replaces an
-    entry within 10 % of it (so the table stays spread out), else the oldest one."""
+    """Keep the solved load (b, w) as the previous load and in the table: it replaces the
+    entry :func:`_pick_start` found nearest if that is within 5 % of it (so the table stays
+    spread out), else the oldest one."""
     prevb, b, tab, tabb, tabw, w = wk.prevb, wk.b, wk.tab, wk.tabb, wk.tabw, wk.w
     bn = 0.0
     for i in range(pr.r):
         prevb[i] = b[i]
         bn += b[i] ** 2
-    slot = -1
-    for e in range(tab[0]):
-        if _dist2(pr, b, tabb[e]) <= 0.0025 * bn:
-            slot = e
-            break
-    if slot < 0:
+    slot = tab[2]
+    if slot < 0 or _dist2(pr, b, tabb[slot]) > 0.0025 * bn:
         slot = tab[1]
         tab[1] = (slot + 1) % N_TABLE
         tab[0] = min(tab[0] + 1, N_TABLE)
     for i in range(pr.r):
         tabb[slot, i] = b[i]
+    wk.tabn[slot] = bn
     for i in range(pr.nrow):
         tabw[slot, i] = w[i]
 
