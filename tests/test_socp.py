@@ -142,3 +142,30 @@ def test_solution_satisfies_constraints(seed, nc, model):
     else:
         assert sol.status == "infeasible"
         assert np.all(np.isnan(sol.lam))
+
+
+@pytest.mark.parametrize("method", ["socp", "socp_sum"])
+def test_a_load_clarabel_cannot_finish_is_decided_by_the_feasibility_problem(method):
+    """Paper tripod SF sweep row 177: Clarabel stops at NumericalError on the method's own
+    program; the conic form's feasibility problem proves the load infeasible (a Farkas ray
+    checked from scratch here), so the answer is "infeasible" with that ray, not an error."""
+    sc = gf.scenarios.paper_grasp("tripod", "soft")
+    g = gf.scenarios.loads("tripod")[177]
+    sol = gf.solve(sc.problem, g, method=method)
+    assert sol.status == "infeasible"
+    cert = sol.certificate
+    assert cert is not None and cert.holds
+    y, up, lo = (
+        cert.infeasibility_ray,
+        cert.torque_upper_multipliers,
+        cert.torque_lower_multipliers,
+    )
+    p = sc.problem
+    assert np.all(up >= 0) and np.all(lo >= 0) and not np.any(p.min_normal > 0)
+    z = p.G.T @ y + p.jacobian @ (up - lo)
+    fu, fl = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
+    b = y @ g - up[fu] @ p.torque_upper[fu] + lo[fl] @ p.torque_lower[fl]
+    assert b > 0  # every feasible lambda would give 0 <= z^T lambda <= -b < 0
+    for zi, di in zip(p.split(z), p.split(p.cone_scaling)):
+        s = zi / di  # z_i in the dual cone of {x: D_i x in SOC} iff D_i^-1 z_i in SOC
+        assert s[0] >= np.linalg.norm(s[1:]) - 1e-9 * np.linalg.norm(z)

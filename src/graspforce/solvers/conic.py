@@ -29,6 +29,7 @@ from ..errors import InputError, SolverError
 from ..problem import ForceProblem
 from ..solution import Certificate
 from .base import MethodSolver, RawResult
+from .farkas import FarkasRay
 
 __all__ = ["ClarabelMethod", "map_status", "settings"]
 
@@ -48,6 +49,7 @@ class ClarabelMethod(MethodSolver):
         friction = self._friction(form)
         rows = form.rows(friction)
         self._n_friction = friction[0].shape[0]
+        self._farkas = FarkasRay(problem)  # set up only if Clarabel stalls (see _stalled)
         P, q = form.objective(self.objective_kind)
         try:
             self._solver = clarabel.DefaultSolver(
@@ -87,7 +89,21 @@ class ClarabelMethod(MethodSolver):
             )
         elif status == "infeasible":
             cert = Certificate.from_ray(self.problem, g, **self.form.multipliers(duals, 1.0))
+        elif status == "numerical_error":
+            status, cert = self._stalled(g, info)
         return lam, status, int(result.iterations), info, cert
+
+    def _stalled(self, g: np.ndarray, info: dict[str, Any]) -> tuple[str, Certificate | None]:
+        """Clarabel stopped short (NumericalError and the like): ask the conic form's
+        feasibility problem (solvers/farkas.py), which decides some loads the method's own
+        program cannot (paper tripod SF sweep, row 177).  Only a Farkas ray that holds turns
+        the answer into "infeasible"; otherwise it stays "numerical_error"."""
+        verdict, cert = self._farkas(g)
+        if cert is not None and cert.holds:
+            info["certificate"] = "Farkas ray of the conic form's feasibility problem"
+            return "infeasible", cert
+        info["reason"] = f"Clarabel stopped short; the feasibility problem is {verdict}"
+        return "numerical_error", None
 
     def _zero_answer(self, g: np.ndarray) -> RawResult:
         """A zero load with no minimum normal force: lambda = 0 exactly (and y = 0 proves it)."""
