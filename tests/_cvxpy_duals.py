@@ -42,6 +42,20 @@ def cone_constraints(p: gf.ForceProblem, lam) -> list:
     return cons
 
 
+def torque_constraints(p: gf.ForceProblem, lam) -> list:
+    """tau_L <= J^T lam <= tau_U on the finite limits of p (no rows without a Jacobian)."""
+    if p.jacobian is None:
+        return []
+    tau = p.jacobian.T @ lam
+    up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
+    cons = []
+    if up.any():
+        cons.append(tau[np.flatnonzero(up)] <= p.torque_upper[up])
+    if lo.any():
+        cons.append(tau[np.flatnonzero(lo)] >= p.torque_lower[lo])
+    return cons
+
+
 def cvxpy_duals(p: gf.ForceProblem, g: np.ndarray, objective: str = "quadratic") -> Duals:
     lam = cp.Variable(p.n_vars)
     eq = p.G @ lam + g == 0

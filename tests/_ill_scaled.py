@@ -18,7 +18,7 @@ import cvxpy as cp
 import numpy as np
 
 import graspforce as gf
-from _cvxpy_duals import cone_constraints
+from _cvxpy_duals import cone_constraints, torque_constraints
 from _random_grasps import inside_force, random_contacts
 
 
@@ -76,13 +76,7 @@ def ill_scaled(
 def reference(p: gf.ForceProblem, g: np.ndarray, objective: str) -> tuple[str, float]:
     """(cvxpy status, optimal value) of p at Clarabel tolerances 1e-10."""
     lam = cp.Variable(p.n_vars)
-    cons = [p.G @ lam + g == 0, *cone_constraints(p, lam)]
-    tau = p.jacobian.T @ lam
-    up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
-    if up.any():
-        cons.append(tau[np.flatnonzero(up)] <= p.torque_upper[up])
-    if lo.any():
-        cons.append(tau[np.flatnonzero(lo)] >= p.torque_lower[lo])
+    cons = [p.G @ lam + g == 0, *cone_constraints(p, lam), *torque_constraints(p, lam)]
     f = cp.sum(lam[p.normal_index]) if objective == "sum" else cp.sum_squares(lam)
     prob = cp.Problem(cp.Minimize(f), cons)
     tight = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}

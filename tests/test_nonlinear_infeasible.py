@@ -15,20 +15,13 @@ import numpy as np
 import pytest
 
 import graspforce as gf
-from _cvxpy_duals import cone_constraints
+from _cvxpy_duals import cone_constraints, torque_constraints
 from _random_grasps import random_grasp
 
 
 def cvxpy_infeasible(p: gf.ForceProblem, g: np.ndarray) -> bool:
     lam = cp.Variable(p.n_vars)
-    cons = [p.G @ lam + g == 0, *cone_constraints(p, lam)]
-    if p.jacobian is not None:
-        tau = p.jacobian.T @ lam
-        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
-        if up.any():
-            cons.append(tau[np.flatnonzero(up)] <= p.torque_upper[up])
-        if lo.any():
-            cons.append(tau[np.flatnonzero(lo)] >= p.torque_lower[lo])
+    cons = [p.G @ lam + g == 0, *cone_constraints(p, lam), *torque_constraints(p, lam)]
     ln = lam[p.normal_index]
     if np.any(p.min_normal > 0):
         cons.append(ln >= p.min_normal)

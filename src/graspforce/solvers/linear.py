@@ -97,14 +97,19 @@ def _new_highs() -> highspy.Highs:
     return h
 
 
-def face_rows(problem: ForceProblem, segments: int) -> sparse.csr_matrix:
-    """Block-diagonal F = diag(F_1, ..., F_nc): lambda in the polyhedral cones iff F lambda >= 0."""
+def _per_contact(problem: ForceProblem, segments: int, build, fmt: str) -> sparse.spmatrix:
+    """diag(build(segments, mu_i, torsion_i, model_i) over the contacts), sparse in ``fmt``."""
     p = problem
     blocks = []
     for i, md in enumerate(p.models):
         torsion = None if md == "hard" else float(p.torsion[i])
-        blocks.append(polyhedral_faces(segments, float(p.mu[i]), torsion, model=md))
-    return sparse.block_diag(blocks, format="csr")
+        blocks.append(build(segments, float(p.mu[i]), torsion, model=md))
+    return sparse.block_diag(blocks, format=fmt)
+
+
+def face_rows(problem: ForceProblem, segments: int) -> sparse.csr_matrix:
+    """Block-diagonal F = diag(F_1, ..., F_nc): lambda in the polyhedral cones iff F lambda >= 0."""
+    return _per_contact(problem, segments, polyhedral_faces, "csr")
 
 
 def _face_owner(problem: ForceProblem, F: sparse.csr_matrix) -> np.ndarray:
@@ -115,12 +120,7 @@ def _face_owner(problem: ForceProblem, F: sparse.csr_matrix) -> np.ndarray:
 
 def edge_columns(problem: ForceProblem, segments: int) -> sparse.csc_matrix:
     """Block-diagonal T = diag(T_1, ..., T_nc) (m, n_edges): lambda = T sigma, sigma >= 0."""
-    p = problem
-    blocks = []
-    for i, md in enumerate(p.models):
-        torsion = None if md == "hard" else float(p.torsion[i])
-        blocks.append(polyhedral_edges(segments, float(p.mu[i]), torsion, model=md))
-    return sparse.block_diag(blocks, format="csc")
+    return _per_contact(problem, segments, polyhedral_edges, "csc")
 
 
 def _face_margins(values: np.ndarray, owner: np.ndarray, n_contacts: int) -> np.ndarray:
