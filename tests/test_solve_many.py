@@ -52,7 +52,13 @@ def test_batch_equals_socp_per_grasp(models):
     assert all(s.check() if hasattr(s, "check") else s.verify() for s in sols if s.found)
     optimal = [s for s in sols if s.found][:8]
     assert optimal and all(s.certificate is not None and s.certificate.holds for s in optimal)
-    assert all(s.certificate is None for s in sols if not s.found)
+    infeasible = [s for s in sols if s.status == "infeasible"][:8]
+    assert infeasible  # each carries a Farkas ray that holds, built on access
+    for s in infeasible:
+        cert = s.certificate
+        assert cert is not None and cert.holds and cert.infeasibility_ray.shape == (6,)
+        assert cert.infeasibility_ray @ s.wrench > 0  # y^T g > 0 (no limits here)
+    assert all(s.certificate is None for s in sols if s.status not in ("optimal", "infeasible"))
 
 
 def test_one_wrench_for_all_and_problems_with_torque_limits():
@@ -106,6 +112,8 @@ def test_problems_with_torque_limits_in_the_compiled_batch():
     sols = res.solutions()
     assert all(s.problem is it for s, it in zip(sols, items) if isinstance(it, gf.ForceProblem))
     assert [s.status for s in sols] == list(res.status)
+    rays = [s.certificate for s in sols if s.status == "infeasible"]
+    assert rays and all(c is not None and c.holds for c in rays)  # with binding torque rows
 
 
 def test_zero_jacobian_column():

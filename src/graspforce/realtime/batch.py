@@ -28,6 +28,7 @@ from ..errors import DimensionError, InputError
 from ..grasp import Grasp
 from ..problem import ForceProblem, Solution
 from ..solution import Certificate
+from ..solvers.farkas import FarkasRay
 from . import kernel as K
 from .batch_pack import check_problem, pack
 from .batch_setup import solve_chunk
@@ -73,9 +74,11 @@ class BatchResult:
     def solutions(self) -> list[Solution]:
         """One :class:`Solution` per member (ForceProblems built here for Grasp members).
 
-        An optimal member's ``certificate`` is built on first access from the primal answer
-        (:meth:`Certificate.from_primal`: the batch keeps no kernel multipliers); infeasible
-        members carry none (the kernel's Farkas rays are not kept either).
+        Every member's ``certificate`` is built on first access: an optimal member's from the
+        primal answer (:meth:`Certificate.from_primal`: the batch keeps no kernel
+        multipliers), an infeasible member's Farkas ray from the conic form's feasibility
+        problem (:class:`graspforce.solvers.farkas.FarkasRay`: the batch keeps no kernel
+        rays either; None if that problem cannot decide the load).
         """
         out = []
         for i, item in enumerate(self.problems):
@@ -93,8 +96,15 @@ class BatchResult:
             )
             if sol.found:
                 sol.__dict__["_make_certificate"] = partial(Certificate.from_primal, p, g, lam)
+            elif sol.status == "infeasible":
+                sol.__dict__["_make_certificate"] = partial(_farkas_certificate, p, g)
             out.append(sol)
         return out
+
+
+def _farkas_certificate(problem: ForceProblem, g: np.ndarray) -> Certificate | None:
+    """The infeasibility certificate of an infeasible member (None when undecided)."""
+    return FarkasRay(problem)(g)[1]
 
 
 def _wrenches(wrenches: object, n: int) -> np.ndarray:
