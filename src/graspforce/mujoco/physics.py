@@ -388,6 +388,41 @@ def _drift_rotation(d, sim, p0, r0) -> tuple[float, float]:
     return float(np.linalg.norm(p - p0)) * 1e3, float(np.degrees(np.arccos(c)))
 
 
+def _step(mj, d, sim, gen, q_ref, wrench) -> float:
+    """One simulation step: the drive forces ``gen``, the posture servo toward ``q_ref``
+    (module docstring; None: none) and the load; returns the servo's largest force [N m]."""
+    d.qfrc_applied[:] = 0.0
+    d.qfrc_applied[sim.drive] = gen
+    servo = 0.0
+    if q_ref is not None:
+        corr = sim.servo_gain * (q_ref - d.qpos[sim.hold_q])
+        d.qfrc_applied[sim.drive] += corr
+        servo = float(np.max(np.abs(corr)))
+    _apply_load(d, sim, wrench)
+    mj.mj_step(sim.model, d)
+    return servo
+
+
+class _DriftWatch:
+    """The object's largest drift [mm] and rotation [deg] relative to the hand base, from
+    the settle step on: the verdict of :func:`verify` and ``verify_plan``."""
+
+    def __init__(self, sim, settle: int, max_drift_mm: float) -> None:
+        self.sim, self.settle, self.gone = sim, settle, 50 * max_drift_mm
+        self.p0 = self.r0 = None
+        self.drift = self.rot = 0.0
+
+    def after(self, d, s: int) -> bool:
+        """Update after step s; True once the object is long gone (drift over 50 times the
+        bound: no need to watch it fall)."""
+        if s + 1 == self.settle:
+            self.p0, self.r0 = _pose_in_base(d, self.sim)
+        elif s + 1 > self.settle:
+            dr, ro = _drift_rotation(d, self.sim, self.p0, self.r0)
+            self.drift, self.rot = max(self.drift, dr), max(self.rot, ro)
+        return self.drift > self.gone
+
+
 def _contact_forces(m, d, sim, problem):
     """Per planned contact, the force MuJoCo's contacts apply to the object, in its frame."""
     mj = mujoco()
@@ -429,20 +464,12 @@ def _run(sim: _Sim, lam, wrench, problem, opts):
     gen = sim.push(lam)
     steps = round(opts["duration"] / opts["timestep"])
     settle = round(opts["settle"] / opts["timestep"])
-    p0 = r0 = settled = None
-    settled_load = 0.0
-    drift = rot = 0.0
+    settled, settled_load = None, 0.0
+    watch = _DriftWatch(sim, settle, opts["max_drift_mm"])
     servo = 0.0
     q_ref = None if sim.hold_q is None else sim.qpos[sim.hold_q].copy()
     for s in range(steps):
-        d.qfrc_applied[:] = 0.0
-        d.qfrc_applied[sim.drive] = gen
-        if q_ref is not None:  # the posture servo (module docstring): zero at the plan
-            corr = sim.servo_gain * (q_ref - d.qpos[sim.hold_q])
-            d.qfrc_applied[sim.drive] += corr
-            servo = float(np.max(np.abs(corr)))
-        _apply_load(d, sim, wrench)
-        mj.mj_step(m, d)
+        servo = _step(mj, d, sim, gen, q_ref, wrench)  # the servo is zero at the plan
         if not np.all(np.isfinite(d.qpos)):
             return False, float("inf"), float("inf"), None, 0.0, servo
         if s < settle:  # the most loaded moment before the settle time (for slipping runs)
@@ -450,13 +477,9 @@ def _run(sim: _Sim, lam, wrench, problem, opts):
             load = sum(float(f[0]) for f in snap[0])
             if settled is None or load > settled_load:
                 settled, settled_load = snap, load
-        if s + 1 == settle:
-            p0, r0 = _pose_in_base(d, sim)
-        elif s + 1 > settle:
-            dr, ro = _drift_rotation(d, sim, p0, r0)
-            drift, rot = max(drift, dr), max(rot, ro)
-            if drift > 50 * opts["max_drift_mm"]:
-                break  # long gone: no need to watch it fall
+        if watch.after(d, s):
+            break
+    drift, rot = watch.drift, watch.rot
     held = drift < opts["max_drift_mm"] and rot < opts["max_rotation_deg"]
     # a held grasp reports its final contact forces, a slipping one its most loaded moment
     # before the settle time

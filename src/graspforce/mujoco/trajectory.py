@@ -39,14 +39,13 @@ from graspforce.errors import InputError
 
 from ._require import mujoco
 from .physics import (
-    _apply_load,
     _center_local,
-    _drift_rotation,
+    _DriftWatch,
     _number,
     _options,
-    _pose_in_base,
     _scaled,
     _source,
+    _step,
 )
 
 __all__ = ["PlanVerifyResult", "verify_plan"]
@@ -200,33 +199,19 @@ def _simulate(sim, times, lam, loads, opts) -> tuple[np.ndarray, np.ndarray]:
     q_ref = None if sim.hold_q is None else sim.qpos[sim.hold_q].copy()
     n = len(times)
     drift_at, rot_at = np.zeros(n), np.zeros(n)
-    p0 = r0 = None
-    drift = rot = 0.0
+    watch = _DriftWatch(sim, settle, opts["max_drift_mm"])
     k = 0  # next sample whose time has not been reached
     for s in range(steps):
         t = max(0.0, (s - settle) * dt)
-        gen = sim.push(_at(times, lam, t))
-        wrench = _at(times, loads, t)
-        d.qfrc_applied[:] = 0.0
-        d.qfrc_applied[sim.drive] = gen
-        if q_ref is not None:  # verify's weak posture servo (physics module docstring)
-            d.qfrc_applied[sim.drive] += sim.servo_gain * (q_ref - d.qpos[sim.hold_q])
-        _apply_load(d, sim, wrench)
-        mj.mj_step(m, d)
+        _step(mj, d, sim, sim.push(_at(times, lam, t)), q_ref, _at(times, loads, t))
         if not np.all(np.isfinite(d.qpos)):
-            drift = rot = float("inf")
+            watch.drift = watch.rot = float("inf")
             break
-        if s + 1 == settle:
-            p0, r0 = _pose_in_base(d, sim)
-        elif s + 1 > settle:
-            dr, ro = _drift_rotation(d, sim, p0, r0)
-            drift, rot = max(drift, dr), max(rot, ro)
-            if drift > 50 * opts["max_drift_mm"]:
-                drift_at[k:], rot_at[k:] = drift, rot
-                return drift_at, rot_at  # long gone: no need to watch it fall
+        if watch.after(d, s):
+            break  # long gone: its running max stands for every later sample
         t_done = (s + 1 - settle) * dt
         while k < n and times[k] <= t_done + 1e-12:
-            drift_at[k], rot_at[k] = drift, rot
+            drift_at[k], rot_at[k] = watch.drift, watch.rot
             k += 1
-    drift_at[k:], rot_at[k:] = drift, rot
+    drift_at[k:], rot_at[k:] = watch.drift, watch.rot
     return drift_at, rot_at
