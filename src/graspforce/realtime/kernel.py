@@ -801,11 +801,95 @@ def _direction(pr, wk, delta):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _line_search(pr, wk, nF, D, pg, sc):
-    """Armijo backtracking on D along dlt; returns (accepted, alpha, D, Dc) of the trial.
+def _band_root(c0, c1, c2, lo, hi):
+    """The part of [lo, hi] where c0 + c1 t + c2 t^2 >= 0 nearest lo; (lo, hi), empty if lo >= hi.
 
-    Near the optimum D's round-off hides the increase, so a halved projected gradient is
-    accepted too.
+    With c2 > 0 the set is two rays; the one that meets [lo, hi] first (smallest t) is kept.
+    """
+    if c2 == 0.0:
+        if c1 > 0.0:
+            lo = max(lo, -c0 / c1)
+        elif c1 < 0.0:
+            hi = min(hi, -c0 / c1)
+        elif c0 < 0.0:
+            hi = lo
+        return lo, hi
+    disc = c1 * c1 - 4.0 * c2 * c0
+    if disc < 0.0:
+        if c2 < 0.0:
+            hi = lo
+        return lo, hi
+    sq = math.sqrt(disc)
+    r1 = (-c1 - sq) / (2.0 * c2)
+    r2 = (-c1 + sq) / (2.0 * c2)
+    if r1 > r2:
+        r1, r2 = r2, r1
+    if c2 < 0.0:  # >= 0 between the roots
+        return max(lo, r1), min(hi, r2)
+    if r1 > lo:  # >= 0 outside the roots: the ray below r1 meets [lo, hi] first
+        return lo, min(hi, r1)
+    return max(lo, r2), hi
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _interior_band(pr, wk):
+    """The first step length in (0, 1) at which a soft contact on its cone's boundary at w
+    lies inside the cone along the trial's z(alpha) = z + alpha (zt - z); 0 if none.
+
+    Returns the middle of the first such band.  Why: a soft cone is very thin in torsion
+    (1/(w mu_t) ~ 300 times the tangential axes on the paper's hands), so a Newton step taken
+    with a contact's torsion nearly clipped (J ~ 0 in that direction) crosses the thin
+    interior band in one go and lands on the far side of it; halving the step then crawls
+    towards the band from outside for several iterations.  Stepping into the band makes the
+    contact interior, and the next Newton step sees its true (identity) Jacobian.  z(alpha)
+    is linear in alpha except where nu is clipped at 0: the band is only a trial point, the
+    Armijo test still decides.
+    """
+    z, zt, cases, kinds, offs = wk.z, wk.zt, wk.cases, pr.kinds, pr.offs
+    best = 0.0
+    for c in range(pr.nc):
+        if kinds[c] != 1 or cases[c] == INTERIOR or cases[c] == RELEASED:
+            continue
+        o = offs[c]
+        d1s = 1.0 / (pr.mu[c] * pr.mu[c])
+        d3s = pr.d3[c] * pr.d3[c]
+        a0 = z[o]
+        da = zt[o] - a0
+        # interior: a >= max(f, 0) (linear in t) and a^2 - |D b|^2 >= 0 (quadratic in t)
+        lo, hi = 0.0, 1.0
+        f = max(pr.f[c], 0.0)
+        if da > 0.0:
+            lo = max(lo, (f - a0) / da)
+        elif da < 0.0:
+            hi = min(hi, (f - a0) / da)
+        elif a0 < f:
+            continue
+        c0 = a0 * a0
+        c1 = 2.0 * a0 * da
+        c2 = da * da
+        for j in range(1, 4):
+            dd = d3s if j == 3 else d1s
+            zj = z[o + j]
+            dz = zt[o + j] - zj
+            c0 -= dd * zj * zj
+            c1 -= 2.0 * dd * zj * dz
+            c2 -= dd * dz * dz
+        lo, hi = _band_root(c0, c1, c2, lo, hi)
+        if lo < hi and hi < 1.0:
+            mid = 0.5 * (lo + hi)
+            if best == 0.0 or mid < best:
+                best = mid
+    return best
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _line_search(pr, wk, nF, D, pg, sc):
+    """Armijo backtracking on D along dlt; returns (accepted, step, D, Dc, trials): step is
+    the accepted alpha (1 for a band step), which sets the damping of the next direction.
+
+    Trials: the full step, then (if the full step fails) the first interior band of a soft
+    contact (:func:`_interior_band`), then 1/2, 1/4, ...  Near the optimum D's round-off
+    hides the increase, so a halved projected gradient is accepted too.
     """
     dlt, grad, b = wk.dlt, wk.grad, wk.b
     r, nrow, w, wt, F = pr.r, pr.nrow, wk.w, wk.wt, wk.F
@@ -813,6 +897,7 @@ def _line_search(pr, wk, nF, D, pg, sc):
     # grasp with many torque rows) only for the accepted one
     near = pg <= 1e-5 * sc
     alpha = 1.0
+    banded = False
     for _ls in range(60):
         for i in range(nrow):
             wt[i] = w[i]
@@ -828,15 +913,27 @@ def _line_search(pr, wk, nF, D, pg, sc):
         for i in range(nrow):
             Dt += b[i] * wt[i]
             slope += grad[i] * (wt[i] - w[i])
+        # a band step counts as a full one for the damping (its length is the band's, not
+        # a sign that the Newton model failed)
+        step = 1.0 if banded else alpha
         if Dt >= D + 1e-4 * slope:
             if not near:
                 _times_x(pr.AT, nrow, pr.m, wk.xt, wk.axt)
             _combine(b, wt, wk.axt, wk.gradt, nrow, Dct)
-            return True, alpha, Dt, Dct, _ls + 1
+            return True, step, Dt, Dct, _ls + 1
         if near:
             _combine(b, wt, wk.axt, wk.gradt, nrow, Dct)
             if _proj_grad(wt, wk.gradt, r, nrow) <= 0.5 * pg:
-                return True, alpha, Dt, Dct, _ls + 1
+                return True, step, Dt, Dct, _ls + 1
+        if _ls == 0:
+            band = _interior_band(pr, wk)  # zt is the full step's
+            if band > 0.0:
+                alpha = band
+                banded = True
+                continue
+        if banded:
+            alpha = 1.0  # the band failed too: back to plain halving, from 1/2
+            banded = False
         alpha *= 0.5
     return False, alpha, D, 0.0, 60
 
