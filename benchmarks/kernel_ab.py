@@ -61,7 +61,7 @@ def load_old(rev: str):
             text=True,
             check=True,
         ).stdout
-        src = re.sub(r"from \.\.(\w*) import", lambda m: f"from graspforce.{m[1]} import", src)
+        src = re.sub(r"from \.\.([\w.]*) import", lambda m: f"from graspforce.{m[1]} import", src)
         (tmp / f).write_text(src.replace("from graspforce. import", "from graspforce import"))
     sys.path.insert(0, str(tmp.parent))
     pkg = importlib.import_module("_rt_old")

@@ -75,8 +75,9 @@ def _hf(a, b1, b2, mu, f, x, J, jac):
                     for j in range(3):
                         J[i, j] = 0.0
             return RELEASED
-        u1 = b1 / beta
-        u2 = b2 / beta
+        ib = 1.0 / beta
+        u1 = b1 * ib
+        u2 = b2 * ib
         x[0] = c
         x[1] = c * mu * u1
         x[2] = c * mu * u2
@@ -85,7 +86,7 @@ def _hf(a, b1, b2, mu, f, x, J, jac):
             s = 1.0 / (1.0 + mu * mu)
             e1 = mu * u1
             e2 = mu * u2
-            r = c * mu / beta
+            r = c * mu * ib
             J[0, 0] = s
             J[0, 1] = s * e1
             J[0, 2] = s * e2
@@ -274,9 +275,10 @@ def _sf(a, b1, b2, b3, d1, d3, f, x, J, jac, th, c):
             return RELEASED
         m1 = 1.0 + theta * d1s
         m3 = 1.0 + theta * d3s
+        i1 = 1.0 / m1
         x[0] = xn
-        x[1] = b1 / m1
-        x[2] = b2 / m1
+        x[1] = b1 * i1
+        x[2] = b2 * i1
         x[3] = b3 / m3
         if jac:
             m0 = 1.0 - theta
@@ -316,17 +318,23 @@ def _tangent_jacobian(m0, m1, m3, q0, q1, q2, q3, J, start):
 
     Scalars only (a local array would be a heap allocation on every call).
     """
-    u0 = q0 / m0 if start == 0 else 0.0
-    u1 = q1 / m1
-    u2 = q2 / m1
-    u3 = q3 / m3
-    uq = u0 * q0 + u1 * q1 + u2 * q2 + u3 * q3
+    # reciprocals once: a division costs several multiplications, and the 16 entries below
+    # would otherwise each divide by q^T u (IEEE rules keep the compiler from hoisting it)
+    i0 = 1.0 / m0 if start == 0 else 0.0
+    i1 = 1.0 / m1
+    i3 = 1.0 / m3
+    u0 = q0 * i0
+    u1 = q1 * i1
+    u2 = q2 * i1
+    u3 = q3 * i3
+    iuq = 1.0 / (u0 * q0 + u1 * q1 + u2 * q2 + u3 * q3)
     u = (u0, u1, u2, u3)
-    mv = (m0, m1, m1, m3)
+    iv = (i0, i1, i1, i3)
     for i in range(start, 4):
+        ui = u[i] * iuq
         for j in range(start, 4):
-            J[i, j] = -u[i] * u[j] / uq
-        J[i, i] += 1.0 / mv[i]
+            J[i, j] = -ui * u[j]
+        J[i, i] += iv[i]
 
 
 @njit(cache=True, _nrt=False)

@@ -59,7 +59,7 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
-from .cones import INTERIOR, RELEASED, project_contact
+from .cones import BOUNDARY, INTERIOR, RELEASED, project_contact
 
 __all__ = [
     "BAD_INPUT",
@@ -455,25 +455,18 @@ def _hessian_arrays(A, m, nc, kinds, offs, F, nF, Jb, cases, H, B):
     B = A_F dP row by row (released contacts: 0, interior ones: A itself), then each entry of
     the upper triangle is one contiguous dot product of length m (four partial sums), mirrored.
     """
-    for a in range(nF):
-        ra = F[a]
-        for c in range(nc):
-            o = offs[c]
-            s = 3 if kinds[c] == 0 else 4
-            cs = cases[c]
-            if cs == RELEASED:
-                for l in range(s):
-                    B[a, o + l] = 0.0
-            elif cs == INTERIOR:
-                for l in range(s):
-                    B[a, o + l] = A[ra, o + l]
+    for c in range(nc):  # contact-outer: each Jacobian is read once, into scalars
+        o = offs[c]
+        cs = cases[c]
+        if kinds[c] == 0:
+            if cs == BOUNDARY:
+                _times_jacobian3(A, F, nF, o, Jb[c], B)
             else:
-                Jc = Jb[c]
-                for l in range(s):
-                    acc = 0.0
-                    for kk in range(s):
-                        acc += A[ra, o + kk] * Jc[kk, l]
-                    B[a, o + l] = acc
+                _copy_or_zero(A, F, nF, o, 3, cs == INTERIOR, B)
+        elif cs == BOUNDARY:
+            _times_jacobian4(A, F, nF, o, Jb[c], B)
+        else:
+            _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B)
     m4 = m - m % 4
     for a in range(nF):
         for bb in range(a, nF):
@@ -492,6 +485,43 @@ def _hessian_arrays(A, m, nc, kinds, offs, F, nF, Jb, cases, H, B):
             v = 0.5 * ((s0 + s1) + (s2 + s3))
             H[a, bb] = v
             H[bb, a] = v
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _copy_or_zero(A, F, nF, o, s, copy, B):
+    """B[a, o:o+s] = A[F[a], o:o+s] (an interior contact, J = I) or 0 (released)."""
+    for a in range(nF):
+        ra = F[a]
+        for l in range(s):
+            B[a, o + l] = A[ra, o + l] if copy else 0.0
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _times_jacobian3(A, F, nF, o, J, B):
+    """B[a, o:o+3] = A[F[a], o:o+3] J (J symmetric 3 x 3) for every free row a."""
+    j00, j01, j02 = J[0, 0], J[0, 1], J[0, 2]
+    j11, j12, j22 = J[1, 1], J[1, 2], J[2, 2]
+    for a in range(nF):
+        ra = F[a]
+        a0, a1, a2 = A[ra, o], A[ra, o + 1], A[ra, o + 2]
+        B[a, o] = a0 * j00 + a1 * j01 + a2 * j02
+        B[a, o + 1] = a0 * j01 + a1 * j11 + a2 * j12
+        B[a, o + 2] = a0 * j02 + a1 * j12 + a2 * j22
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _times_jacobian4(A, F, nF, o, J, B):
+    """B[a, o:o+4] = A[F[a], o:o+4] J (J symmetric 4 x 4) for every free row a."""
+    j00, j01, j02, j03 = J[0, 0], J[0, 1], J[0, 2], J[0, 3]
+    j11, j12, j13 = J[1, 1], J[1, 2], J[1, 3]
+    j22, j23, j33 = J[2, 2], J[2, 3], J[3, 3]
+    for a in range(nF):
+        ra = F[a]
+        a0, a1, a2, a3 = A[ra, o], A[ra, o + 1], A[ra, o + 2], A[ra, o + 3]
+        B[a, o] = a0 * j00 + a1 * j01 + a2 * j02 + a3 * j03
+        B[a, o + 1] = a0 * j01 + a1 * j11 + a2 * j12 + a3 * j13
+        B[a, o + 2] = a0 * j02 + a1 * j12 + a2 * j22 + a3 * j23
+        B[a, o + 3] = a0 * j03 + a1 * j13 + a2 * j23 + a3 * j33
 
 
 @njit(cache=True, _nrt=False)
