@@ -171,6 +171,7 @@ class WI(IntEnum):
     STATE = 2  # (1,) 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the next load)
     HAS_CERT = 3  # (2,) certificates in CERT, next one to overwrite
     TAB = 4  # (3,) table entries in use, next entry to overwrite, entry nearest this load
+    ROWMASK = 5  # (nrow,) contacts each free row touches, bit c (see _hessian_arrays)
 
 
 _NCF, _NWF, _NWI = len(CF), len(WF), len(WI)
@@ -186,7 +187,8 @@ Problem = namedtuple(
 Work = namedtuple(
     "Work",
     "w wsave b x xt z zt Jb Jbt grad gradt wt H Hf dlt rhs ps x0 x0s wold wold1 wold2 cert "
-    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn F cases casest state has_cert tab",
+    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn F cases casest state has_cert tab "
+    "rowmask",
 )
 
 
@@ -244,7 +246,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.TABW: N_TABLE * v,
         WF.TABN: N_TABLE,
     }
-    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 3}
+    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 3, WI.ROWMASK: v}
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
     return cf, wf, wi
@@ -355,6 +357,7 @@ def views(cf, ci, wf, wi):
         state,
         _sec(wi, bi, WI.HAS_CERT),
         _sec(wi, bi, WI.TAB),
+        _sec(wi, bi, WI.ROWMASK),
     )
     return pr, wk
 
@@ -443,65 +446,132 @@ def _proj_grad(w, grad, r, nrow):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _hessian(pr, F, nF, Jb, cases, H, B):
+def _hessian(pr, wk, F, nF, Jb, cases, H):
     """:func:`_hessian_arrays` on the problem's arrays."""
-    _hessian_arrays(pr.A, pr.m, pr.nc, pr.kinds, pr.offs, F, nF, Jb, cases, H, B)
+    _hessian_arrays(
+        pr.A, pr.m, pr.nc, pr.r, pr.kinds, pr.offs, F, nF, Jb, cases, H, wk.B, wk.rowmask
+    )
+
+
+#: above this many contacts the Hessian's row masks (one bit per contact) do not fit an int64
+_MASK_CONTACTS = 62
 
 
 @njit(cache=True, _nrt=False)
-def _hessian_arrays(A, m, nc, kinds, offs, F, nF, Jb, cases, H, B):
+def _hessian_arrays(A, m, nc, r, kinds, offs, F, nF, Jb, cases, H, B, mask):
     """H[:nF, :nF] = A_F dP A_F^T / 2 (dP block diagonal: the contacts' Jacobians).
 
-    B = A_F dP row by row (released contacts: 0, interior ones: A itself), then each entry of
-    the upper triangle is one contiguous dot product of length m (four partial sums), mirrored.
+    B = A_F dP (released contacts: 0, interior ones: A itself), then H's upper triangle,
+    mirrored.  Torque rows are sparse (a joint moves only the contacts on the links after it:
+    14 % of the entries on the paper's power grasp), so each free row gets a mask of the
+    contacts it touches (:func:`_row_masks`): B of a torque row is formed on those contacts
+    only, and an entry with a torque row sums over the contacts both rows touch.  Entries of
+    two equality rows (dense) are one contiguous dot product of length m.
     """
+    sparse = _row_masks(A, nc, r, kinds, offs, F, nF, mask)
     for c in range(nc):  # contact-outer: each Jacobian is read once, into scalars
         o = offs[c]
         cs = cases[c]
         if kinds[c] == 0:
             if cs == BOUNDARY:
-                _times_jacobian3(A, F, nF, o, Jb[c], B)
+                _times_jacobian3(A, F, nF, o, Jb[c], B, mask, c, sparse)
             else:
-                _copy_or_zero(A, F, nF, o, 3, cs == INTERIOR, B)
+                _copy_or_zero(A, F, nF, o, 3, cs == INTERIOR, B, mask, c, sparse)
         elif cs == BOUNDARY:
-            _times_jacobian4(A, F, nF, o, Jb[c], B)
+            _times_jacobian4(A, F, nF, o, Jb[c], B, mask, c, sparse)
         else:
-            _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B)
-    m4 = m - m % 4
+            _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B, mask, c, sparse)
     for a in range(nF):
         for bb in range(a, nF):
             rb = F[bb]
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            s3 = 0.0
-            for j in range(0, m4, 4):
-                s0 += B[a, j] * A[rb, j]
-                s1 += B[a, j + 1] * A[rb, j + 1]
-                s2 += B[a, j + 2] * A[rb, j + 2]
-                s3 += B[a, j + 3] * A[rb, j + 3]
-            for j in range(m4, m):
-                s0 += B[a, j] * A[rb, j]
-            v = 0.5 * ((s0 + s1) + (s2 + s3))
+            if sparse and not (F[a] < r and rb < r):
+                v = 0.5 * _masked_dot(A, B, a, rb, mask[a] & mask[bb], nc, kinds, offs)
+            else:
+                v = 0.5 * _dense_dot(A, B, a, rb, m)
             H[a, bb] = v
             H[bb, a] = v
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _copy_or_zero(A, F, nF, o, s, copy, B):
-    """B[a, o:o+s] = A[F[a], o:o+s] (an interior contact, J = I) or 0 (released)."""
+def _row_masks(A, nc, r, kinds, offs, F, nF, mask):
+    """mask[a]: bit c set when free row F[a] has a nonzero in contact c's columns (all bits
+    for equality rows); returns False (no masks: every row dense) above _MASK_CONTACTS."""
+    if nc > _MASK_CONTACTS:
+        return False
+    full = (1 << nc) - 1
     for a in range(nF):
         ra = F[a]
-        for l in range(s):
-            B[a, o + l] = A[ra, o + l] if copy else 0.0
+        if ra < r:
+            mask[a] = full
+            continue
+        mk = 0
+        for c in range(nc):
+            o = offs[c]
+            for l in range(3 if kinds[c] == 0 else 4):
+                if A[ra, o + l] != 0.0:
+                    mk |= 1 << c
+                    break
+        mask[a] = mk
+    return True
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _times_jacobian3(A, F, nF, o, J, B):
-    """B[a, o:o+3] = A[F[a], o:o+3] J (J symmetric 3 x 3) for every free row a."""
+def _touches(mask, a, c, sparse):
+    return not sparse or ((mask[a] >> c) & 1) != 0
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _dense_dot(A, B, a, rb, m):
+    """B[a] . A[rb] over all m columns (four partial sums)."""
+    m4 = m - m % 4
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    for j in range(0, m4, 4):
+        s0 += B[a, j] * A[rb, j]
+        s1 += B[a, j + 1] * A[rb, j + 1]
+        s2 += B[a, j + 2] * A[rb, j + 2]
+        s3 += B[a, j + 3] * A[rb, j + 3]
+    for j in range(m4, m):
+        s0 += B[a, j] * A[rb, j]
+    return (s0 + s1) + (s2 + s3)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _masked_dot(A, B, a, rb, common, nc, kinds, offs):
+    """B[a] . A[rb] over the columns of the contacts in the bit set ``common``."""
+    acc = 0.0
+    c = 0
+    while common != 0 and c < nc:
+        if common & 1:
+            o = offs[c]
+            for l in range(3 if kinds[c] == 0 else 4):
+                acc += B[a, o + l] * A[rb, o + l]
+        common >>= 1
+        c += 1
+    return acc
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _copy_or_zero(A, F, nF, o, s, copy, B, mask, c, sparse):
+    """B[a, o:o+s] = A[F[a], o:o+s] (an interior contact, J = I) or 0 (released), on the rows
+    that touch contact c."""
+    for a in range(nF):
+        if _touches(mask, a, c, sparse):
+            ra = F[a]
+            for l in range(s):
+                B[a, o + l] = A[ra, o + l] if copy else 0.0
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _times_jacobian3(A, F, nF, o, J, B, mask, c, sparse):
+    """B[a, o:o+3] = A[F[a], o:o+3] J (J symmetric 3 x 3) on the free rows touching c."""
     j00, j01, j02 = J[0, 0], J[0, 1], J[0, 2]
     j11, j12, j22 = J[1, 1], J[1, 2], J[2, 2]
     for a in range(nF):
+        if not _touches(mask, a, c, sparse):
+            continue
         ra = F[a]
         a0, a1, a2 = A[ra, o], A[ra, o + 1], A[ra, o + 2]
         B[a, o] = a0 * j00 + a1 * j01 + a2 * j02
@@ -510,12 +580,14 @@ def _times_jacobian3(A, F, nF, o, J, B):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _times_jacobian4(A, F, nF, o, J, B):
-    """B[a, o:o+4] = A[F[a], o:o+4] J (J symmetric 4 x 4) for every free row a."""
+def _times_jacobian4(A, F, nF, o, J, B, mask, c, sparse):
+    """B[a, o:o+4] = A[F[a], o:o+4] J (J symmetric 4 x 4) on the free rows touching c."""
     j00, j01, j02, j03 = J[0, 0], J[0, 1], J[0, 2], J[0, 3]
     j11, j12, j13 = J[1, 1], J[1, 2], J[1, 3]
     j22, j23, j33 = J[2, 2], J[2, 3], J[3, 3]
     for a in range(nF):
+        if not _touches(mask, a, c, sparse):
+            continue
         ra = F[a]
         a0, a1, a2, a3 = A[ra, o], A[ra, o + 1], A[ra, o + 2], A[ra, o + 3]
         B[a, o] = a0 * j00 + a1 * j01 + a2 * j02 + a3 * j03
@@ -673,7 +745,7 @@ def _polish(pr, wk, v):
             if i < r or v[i] > 0.0:
                 F[nF] = i
                 nF += 1
-        _hessian(pr, F, nF, wk.Jbt, wk.casest, Hf, wk.B)
+        _hessian(pr, wk, F, nF, wk.Jbt, wk.casest, Hf)
         scale = 0.0
         for a in range(nF):
             scale = max(scale, Hf[a, a])
@@ -795,7 +867,7 @@ def _direction(pr, wk, delta):
         if i < r or w[i] > 0.0 or grad[i] > 0.0:
             F[nF] = i
             nF += 1
-    _hessian(pr, F, nF, wk.Jb, wk.cases, Hf, wk.B)
+    _hessian(pr, wk, F, nF, wk.Jb, wk.cases, Hf)
     for _attempt in range(nrow + 1):
         for a in range(nF):
             rhs[a] = grad[F[a]]
