@@ -61,7 +61,12 @@ def test_hessian_matches_numpy(nc, seed):
     nF = F.size
     H = np.full((r + q, r + q), np.nan)
     B = np.full((r + q, m), np.nan)  # stale entries must never be read
-    mask = np.zeros(r + q, dtype=np.int64)
-    _hessian_arrays(A, m, nc, r, kinds, offs, F, nF, Jb, cases, H, B, mask)
-    want = _reference(A, F, Jb, cases, offs, sizes)
-    np.testing.assert_allclose(H[:nF, :nF], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    mask = np.zeros(r + q + 1, dtype=np.int64)
+    con = np.zeros((r + q, nc + 1), dtype=np.int64)
+    for _ in range(2):  # the first call makes the row masks, the second reuses them
+        H[:] = np.nan
+        _hessian_arrays(A, m, nc, r, r + q, kinds, offs, F, nF, Jb, cases, H, B, mask, con)
+        want = _reference(A, F, Jb, cases, offs, sizes)
+        np.testing.assert_allclose(
+            H[:nF, :nF], want, rtol=1e-12, atol=1e-12 * np.abs(want).max()
+        )

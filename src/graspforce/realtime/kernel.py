@@ -171,7 +171,9 @@ class WI(IntEnum):
     STATE = 2  # (1,) 1 when x, z, Jb, ax, cases, DC are those of w (reusable on the next load)
     HAS_CERT = 3  # (2,) certificates in CERT, next one to overwrite
     TAB = 4  # (3,) table entries in use, next entry to overwrite, entry nearest this load
-    ROWMASK = 5  # (nrow,) contacts each free row touches, bit c (see _hessian_arrays)
+    ROWMASK = 5  # (nrow + 1,) contacts each row touches, bit c, then 1 once made (see
+    # _row_contacts; zeroed with wi, so a batch member makes its own)
+    ROWCON = 6  # (nrow, nc + 1) the same as a list: count, then the contacts
 
 
 _NCF, _NWF, _NWI = len(CF), len(WF), len(WI)
@@ -188,7 +190,7 @@ Work = namedtuple(
     "Work",
     "w wsave b x xt z zt Jb Jbt grad gradt wt H Hf dlt rhs ps x0 x0s wold wold1 wold2 cert "
     "ax axt th ths B Dc zero vsave prevb tabb tabw tabn F cases casest state has_cert tab "
-    "rowmask",
+    "rowmask rowcon",
 )
 
 
@@ -246,7 +248,15 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.TABW: N_TABLE * v,
         WF.TABN: N_TABLE,
     }
-    wi = {WI.FREE: v, WI.CASES: 2 * nc, WI.STATE: 1, WI.HAS_CERT: 2, WI.TAB: 3, WI.ROWMASK: v}
+    wi = {
+        WI.FREE: v,
+        WI.CASES: 2 * nc,
+        WI.STATE: 1,
+        WI.HAS_CERT: 2,
+        WI.TAB: 3,
+        WI.ROWMASK: v,
+        WI.ROWCON: v * (nc + 1),
+    }
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
     return cf, wf, wi
@@ -358,6 +368,7 @@ def views(cf, ci, wf, wi):
         _sec(wi, bi, WI.HAS_CERT),
         _sec(wi, bi, WI.TAB),
         _sec(wi, bi, WI.ROWMASK),
+        _sec(wi, bi, WI.ROWCON).reshape((nrow, nc + 1)),
     )
     return pr, wk
 
@@ -449,8 +460,9 @@ def _proj_grad(w, grad, r, nrow):
 def _hessian(pr, wk, F, nF, Jb, cases, H):
     """:func:`_hessian_arrays` on the problem's arrays."""
     _hessian_arrays(
-        pr.A, pr.m, pr.nc, pr.r, pr.kinds, pr.offs, F, nF, Jb, cases, H, wk.B, wk.rowmask
-    )
+        pr.A, pr.m, pr.nc, pr.r, pr.nrow, pr.kinds, pr.offs, F, nF, Jb, cases, H, wk.B,
+        wk.rowmask, wk.rowcon,
+    )  # fmt: skip
 
 
 #: above this many contacts the Hessian's row masks (one bit per contact) do not fit an int64
@@ -458,17 +470,18 @@ _MASK_CONTACTS = 62
 
 
 @njit(cache=True, _nrt=False)
-def _hessian_arrays(A, m, nc, r, kinds, offs, F, nF, Jb, cases, H, B, mask):
+def _hessian_arrays(A, m, nc, r, nrow, kinds, offs, F, nF, Jb, cases, H, B, mask, con):
     """H[:nF, :nF] = A_F dP A_F^T / 2 (dP block diagonal: the contacts' Jacobians).
 
     B = A_F dP (released contacts: 0, interior ones: A itself), then H's upper triangle,
     mirrored.  Torque rows are sparse (a joint moves only the contacts on the links after it:
-    14 % of the entries on the paper's power grasp), so each free row gets a mask of the
-    contacts it touches (:func:`_row_masks`): B of a torque row is formed on those contacts
-    only, and an entry with a torque row sums over the contacts both rows touch.  Entries of
-    two equality rows (dense) are one contiguous dot product of length m.
+    14 % of the entries on the paper's power grasp), so every row has the bit mask and the
+    list of the contacts it touches (:func:`_row_contacts`, made on the first call): B of a
+    torque row is formed on those contacts only, and an entry with a torque row sums over
+    the contacts both rows touch.  Entries of two equality rows (dense) are one contiguous
+    dot product.
     """
-    sparse = _row_masks(A, nc, r, kinds, offs, F, nF, mask)
+    sparse = _row_contacts(A, nc, r, nrow, kinds, offs, mask, con)
     for c in range(nc):  # contact-outer: each Jacobian is read once, into scalars
         o = offs[c]
         cs = cases[c]
@@ -482,42 +495,47 @@ def _hessian_arrays(A, m, nc, r, kinds, offs, F, nF, Jb, cases, H, B, mask):
         else:
             _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B, mask, c, sparse)
     for a in range(nF):
+        ra = F[a]
         for bb in range(a, nF):
             rb = F[bb]
-            if sparse and not (F[a] < r and rb < r):
-                v = 0.5 * _masked_dot(A, B, a, rb, mask[a] & mask[bb], nc, kinds, offs)
-            else:
+            if not sparse or (ra < r and rb < r):
                 v = 0.5 * _dense_dot(A, B, a, rb, m)
+            else:  # F lists equality rows first: rb is a torque row
+                v = 0.5 * _listed_dot(A, B, a, rb, con[rb], mask[ra], kinds, offs)
             H[a, bb] = v
             H[bb, a] = v
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _row_masks(A, nc, r, kinds, offs, F, nF, mask):
-    """mask[a]: bit c set when free row F[a] has a nonzero in contact c's columns (all bits
-    for equality rows); returns False (no masks: every row dense) above _MASK_CONTACTS."""
+def _row_contacts(A, nc, r, nrow, kinds, offs, mask, con):
+    """Once per set-up (mask[nrow] = 1 when done): mask[i], bit c set when row i has a
+    nonzero in contact c's columns (all bits for equality rows), and con[i, 1:1+n] the list
+    of those contacts (n = con[i, 0]).  Returns False (every row dense) above
+    _MASK_CONTACTS contacts."""
     if nc > _MASK_CONTACTS:
         return False
-    full = (1 << nc) - 1
-    for a in range(nF):
-        ra = F[a]
-        if ra < r:
-            mask[a] = full
-            continue
+    if mask[nrow] == 1:
+        return True
+    for i in range(nrow):
         mk = 0
+        n = 0
         for c in range(nc):
             o = offs[c]
             for l in range(3 if kinds[c] == 0 else 4):
-                if A[ra, o + l] != 0.0:
+                if i < r or A[i, o + l] != 0.0:
                     mk |= 1 << c
+                    n += 1
+                    con[i, n] = c
                     break
-        mask[a] = mk
+        mask[i] = mk
+        con[i, 0] = n
+    mask[nrow] = 1
     return True
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _touches(mask, a, c, sparse):
-    return not sparse or ((mask[a] >> c) & 1) != 0
+def _touches(mask, row, c, sparse):
+    return not sparse or ((mask[row] >> c) & 1) != 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -539,17 +557,16 @@ def _dense_dot(A, B, a, rb, m):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _masked_dot(A, B, a, rb, common, nc, kinds, offs):
-    """B[a] . A[rb] over the columns of the contacts in the bit set ``common``."""
+def _listed_dot(A, B, a, rb, listed, other, kinds, offs):
+    """B[a] . A[rb] over the columns of the contacts in ``listed`` (count first) that are
+    also in the bit set ``other``."""
     acc = 0.0
-    c = 0
-    while common != 0 and c < nc:
-        if common & 1:
+    for t in range(1, listed[0] + 1):
+        c = listed[t]
+        if (other >> c) & 1:
             o = offs[c]
             for l in range(3 if kinds[c] == 0 else 4):
                 acc += B[a, o + l] * A[rb, o + l]
-        common >>= 1
-        c += 1
     return acc
 
 
@@ -558,7 +575,7 @@ def _copy_or_zero(A, F, nF, o, s, copy, B, mask, c, sparse):
     """B[a, o:o+s] = A[F[a], o:o+s] (an interior contact, J = I) or 0 (released), on the rows
     that touch contact c."""
     for a in range(nF):
-        if _touches(mask, a, c, sparse):
+        if _touches(mask, F[a], c, sparse):
             ra = F[a]
             for l in range(s):
                 B[a, o + l] = A[ra, o + l] if copy else 0.0
@@ -570,7 +587,7 @@ def _times_jacobian3(A, F, nF, o, J, B, mask, c, sparse):
     j00, j01, j02 = J[0, 0], J[0, 1], J[0, 2]
     j11, j12, j22 = J[1, 1], J[1, 2], J[2, 2]
     for a in range(nF):
-        if not _touches(mask, a, c, sparse):
+        if not _touches(mask, F[a], c, sparse):
             continue
         ra = F[a]
         a0, a1, a2 = A[ra, o], A[ra, o + 1], A[ra, o + 2]
@@ -586,7 +603,7 @@ def _times_jacobian4(A, F, nF, o, J, B, mask, c, sparse):
     j11, j12, j13 = J[1, 1], J[1, 2], J[1, 3]
     j22, j23, j33 = J[2, 2], J[2, 3], J[3, 3]
     for a in range(nF):
-        if not _touches(mask, a, c, sparse):
+        if not _touches(mask, F[a], c, sparse):
             continue
         ra = F[a]
         a0, a1, a2, a3 = A[ra, o], A[ra, o + 1], A[ra, o + 2], A[ra, o + 3]
