@@ -1,6 +1,6 @@
 """Latency of the real-time solver against prebuilt ``socp`` and a parametrised cvxpy model.
 
-Run:  python benchmarks/realtime.py [--cvxpy N] [--random N] [--no-paper]
+Run:  python benchmarks/realtime.py [--cvxpy N] [--random N] [--no-paper] [--repeat K]
 
 In ONE process and on the same loads (in sweep order, so the real-time solver warm-starts
 from the previous load as in a control loop), times per call:
@@ -20,7 +20,11 @@ jump from the largest load of one direction to the smallest of the next 17 times
 trajectory is what a controller sees.  Prints median, p99 and max [ms], the median
 ratios, fallbacks to socp, infeasible counts and agreement with socp (status mismatches, worst
 relative objective difference).  The garbage collector is off while timing (as in a control
-loop).  A timing is a figure, not a test: nothing here asserts.
+loop).  ``--repeat K`` times every stream K times (the real-time solver reset before each
+pass, so every pass sees the same warm starts) and keeps each load's best: on a shared machine
+a single pass's p99 moves by up to 2x between runs with the machine's other load (measured:
+64-128 us for the same stream), the best of 3 by a few percent.  A timing is a figure, not a
+test: nothing here asserts.
 """
 
 from __future__ import annotations
@@ -120,7 +124,24 @@ def stats(seconds: np.ndarray) -> tuple[float, float, float]:
     return float(np.median(ms)), float(np.percentile(ms, 99)), float(ms.max())
 
 
-def bench(label: str, p: gf.ForceProblem, loads: np.ndarray, n_cvxpy: int) -> dict:
+def best_of(repeat: int, rt, fn, loads) -> tuple[np.ndarray, np.ndarray]:
+    """Per-load minimum over ``repeat`` timed passes (wall, CPU), each pass from a reset
+    solver (the same warm starts every pass: the real-time solver is deterministic), so a
+    load's figure is its own cost, not a moment when the machine was busy elsewhere."""
+    wall = cpu = None
+    for _ in range(repeat):
+        if rt is not None:
+            rt.reset()
+            rt.stats.update(solves=0, fallback=0, infeasible=0)
+        w, c = timed(fn, loads)
+        wall = w if wall is None else np.minimum(wall, w)
+        cpu = c if cpu is None else np.minimum(cpu, c)
+    return wall, cpu
+
+
+def bench(
+    label: str, p: gf.ForceProblem, loads: np.ndarray, n_cvxpy: int, repeat: int = 1
+) -> dict:
     loads = np.ascontiguousarray(loads, dtype=float)
     t0 = time.perf_counter()
     rt = RealtimeSolver(p)
@@ -142,11 +163,10 @@ def bench(label: str, p: gf.ForceProblem, loads: np.ndarray, n_cvxpy: int) -> di
     rt.stats.update(solves=0, fallback=0, infeasible=0)
     gc.disable()
     try:
-        t_into, c_into = timed(lambda g: rt.solve_into(g, out), loads)
+        t_into, c_into = best_of(repeat, rt, lambda g: rt.solve_into(g, out), loads)
         fallback_into, infeasible = rt.stats["fallback"], rt.stats["infeasible"]
-        rt.reset()
-        t_solve, c_solve = timed(rt.solve, loads)
-        t_socp, c_socp = timed(socp.solve, loads)
+        t_solve, c_solve = best_of(repeat, rt, rt.solve, loads)
+        t_socp, c_socp = best_of(repeat, None, socp.solve, loads)
         t_cvx = None
         if n_cvxpy > 0:
             solve_cvx = cvxpy_model(p)
@@ -196,6 +216,12 @@ def main() -> None:
     )
     ap.add_argument("--models", default="hard,soft", help="contact models (comma-separated)")
     ap.add_argument("--no-random-grasps", action="store_true", help="skip random 15-contact")
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="timed passes per stream; each load's best is kept (default 1: one pass)",
+    )
     args = ap.parse_args()
     print(
         "latency [ms] median/p99/max; ratios at the median vs rt.into; fb = fallbacks to "
@@ -225,6 +251,7 @@ def main() -> None:
                             sc.problem,
                             scenarios.loads(name),
                             args.cvxpy,
+                            args.repeat,
                         )
                     )
                     rng = np.random.default_rng(2026)
@@ -234,6 +261,7 @@ def main() -> None:
                             sc.problem,
                             rng.permutation(scenarios.loads(name)),
                             args.cvxpy,
+                            args.repeat,
                         )
                     )
                     rows.append(
@@ -242,6 +270,7 @@ def main() -> None:
                             sc.problem,
                             carry_loads(sc),
                             args.cvxpy,
+                            args.repeat,
                         )
                     )
     for model in () if args.no_random_grasps else ("hard", "soft"):
@@ -253,6 +282,7 @@ def main() -> None:
                     p,
                     random_loads(args.random, seed),
                     args.cvxpy,
+                    args.repeat,
                 )
             )
     total = sum(r["n"] for r in rows)
