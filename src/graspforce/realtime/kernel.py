@@ -15,7 +15,11 @@ is concave, C^1, with grad D = b + A x(w) (primal residual) and generalized Hess
 -(A dP A^T)/2.  We maximise D by projected Newton: free rows F = equality rows plus torque rows
 with nu > 0 or a violated constraint; step H_FF d = grad_F, H = A dP A^T / 2 + delta I
 (delta ~ |projected gradient| keeps superlinear convergence and handles rank-deficient H);
-nu clipped at 0; Armijo backtracking on D.  Converged when the projected gradient (= primal
+nu clipped at 0; Armijo backtracking on D, whose second trial (after a failed full step) is
+the middle of the first band of step lengths where a soft contact on its cone's boundary lies
+inside the cone (:func:`_interior_band`: soft cones are thin in torsion, and full steps
+crossed that band).  H is formed on the contacts each torque row touches (torque rows are
+sparse: :func:`_hessian_arrays`).  Converged when the projected gradient (= primal
 infeasibility and complementarity) is below tol times the problem's own force scale
 max(|b|_inf, |x|_inf): every tolerance is relative, so the iterates of a problem scaled by s
 are s times the iterates of the original.
