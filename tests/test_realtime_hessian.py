@@ -13,15 +13,17 @@ from graspforce.realtime.cones import BOUNDARY, INTERIOR, RELEASED
 from graspforce.realtime.kernel import _hessian_arrays
 
 
-def _problem(rng, nc, r, q, soft_share=0.5):
+def _problem(rng, nc, r, q, touch, soft_share=0.5):
     kinds = (rng.random(nc) < soft_share).astype(np.int64)
     sizes = np.where(kinds == 1, 4, 3)
     offs = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
     m = int(sizes.sum())
     A = np.zeros((r + q, m))
     A[:r] = rng.normal(size=(r, m))
-    for i in range(r, r + q):  # a torque row touches one to three contacts
-        for c in rng.choice(nc, size=min(nc, int(rng.integers(1, 4))), replace=False):
+    for i in range(r, r + q):  # a torque row touches one to three contacts, or all of them
+        dense = touch == "all" or (touch == "mixed" and rng.random() < 0.5)
+        n = nc if dense else min(nc, int(rng.integers(1, 4)))
+        for c in rng.choice(nc, size=n, replace=False):
             A[i, offs[c] : offs[c] + sizes[c]] = rng.normal(size=sizes[c])
     return A, kinds, offs, sizes, m
 
@@ -48,12 +50,15 @@ def _reference(A, F, Jb, cases, offs, sizes):
     return AF @ dP @ AF.T / 2
 
 
+@pytest.mark.parametrize("touch", ["few", "all", "mixed"])
 @pytest.mark.parametrize("nc", [1, 5, 15, 62, 63, 80])
 @pytest.mark.parametrize("seed", range(3))
-def test_hessian_matches_numpy(nc, seed):
+def test_hessian_matches_numpy(nc, seed, touch):
+    """Torque rows touching a few contacts (a hand: sparse entries), all of them (random
+    Jacobians: dense dots) or a mix of the two."""
     rng = np.random.default_rng(100 * nc + seed)
     r, q = int(rng.integers(1, 7)), int(rng.integers(0, 20))
-    A, kinds, offs, sizes, m = _problem(rng, nc, r, q)
+    A, kinds, offs, sizes, m = _problem(rng, nc, r, q, touch)
     Jb, cases = _jacobians(rng, nc, sizes)
     torque = np.arange(r, r + q)
     F = np.concatenate([np.arange(r), rng.permutation(torque)[: rng.integers(0, q + 1)]])

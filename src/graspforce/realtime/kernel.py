@@ -498,13 +498,18 @@ def _hessian_arrays(A, m, nc, r, nrow, kinds, offs, F, nF, Jb, cases, H, B, mask
             _times_jacobian4(A, F, nF, o, Jb[c], B, mask, c, sparse)
         else:
             _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B, mask, c, sparse)
+    full = (1 << nc) - 1 if sparse else 0
     for a in range(nF):
         ra = F[a]
         for bb in range(a, nF):
-            rb = F[bb]
-            if not sparse or (ra < r and rb < r):
+            rb = F[bb]  # F lists equality rows first: rb < r only if ra < r too
+            if not sparse or (mask[ra] == full and (rb < r or 2 * con[rb, 0] > nc)):
+                # B[a] is formed on every contact and row rb touches most of them (random
+                # Jacobians: every joint moves every contact): the vectorised dense dot
                 v = 0.5 * _dense_dot(A, B, a, rb, m)
-            else:  # F lists equality rows first: rb is a torque row
+            elif ra >= r and con[ra, 0] < con[rb, 0]:
+                v = 0.5 * _listed_dot(A, B, a, rb, con[ra], mask[rb], kinds, offs)
+            else:
                 v = 0.5 * _listed_dot(A, B, a, rb, con[rb], mask[ra], kinds, offs)
             H[a, bb] = v
             H[bb, a] = v
