@@ -644,11 +644,12 @@ def _chol_factor(H, n, delta):
             return False
         d = math.sqrt(s)
         H[j, j] = d
+        inv = 1.0 / d  # one division per column, not per entry
         for i in range(j + 1, n):
             s2 = H[i, j]
             for kk in range(j):
                 s2 -= H[i, kk] * H[j, kk]
-            H[i, j] = s2 / d
+            H[i, j] = s2 * inv
     return True
 
 
