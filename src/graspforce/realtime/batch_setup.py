@@ -99,23 +99,11 @@ def _grasp_matrix(cd, kind, c0, c1, cx, cy, cz, G):
 
 @njit(cache=True, _nrt=False)
 def _gram(X, m, M):
-    """M = X X^T (6, 6) for X (6, m): each entry four partial sums (no single-accumulator
-    latency chain over m, as the kernel's Hessian)."""
-    m4 = m - m % 4
+    """M = X X^T (6, 6) for X (6, m): each entry the kernel's four-partial-sum dot product
+    (no single-accumulator latency chain over m)."""
     for a in range(6):
         for b in range(a + 1):
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            s3 = 0.0
-            for j in range(0, m4, 4):
-                s0 += X[a, j] * X[b, j]
-                s1 += X[a, j + 1] * X[b, j + 1]
-                s2 += X[a, j + 2] * X[b, j + 2]
-                s3 += X[a, j + 3] * X[b, j + 3]
-            for j in range(m4, m):
-                s0 += X[a, j] * X[b, j]
-            acc = (s0 + s1) + (s2 + s3)
+            acc = K._dense_dot(X, X, a, b, m)
             M[a, b] = acc
             M[b, a] = acc
 
