@@ -349,8 +349,9 @@ def _header(ci, kind, c0, nc, m, r, q, k, never, bnd):
 
 @njit(cache=True, _nrt=False)
 def _cold(wf, wi, bw, bi):
-    """A cold start: wf and wi zeroed, except the warm-start table (read below TAB[0] = 0)."""
-    t0, t1 = bw[K.WF.TABB], bw[K.WF.TABW + 1]
+    """A cold start: wf and wi zeroed, except the warm-start table (TABB..TABT, the last
+    sections: read below TAB[0] = 0 only)."""
+    t0, t1 = bw[K.WF.TABB], bw[K.WF.TABT + 1]
     for a in range(t0):
         wf[a] = 0.0
     for a in range(t1, bw[bw.size - 1]):

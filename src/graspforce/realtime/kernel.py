@@ -165,6 +165,7 @@ class WF(IntEnum):
     TABB = 27  # (N_TABLE, 6) a table of solved loads' b[:r] ...
     TABW = 28  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
     TABN = 29  # (N_TABLE,) |b_e|^2 of the entries
+    TABT = 30  # (N_TABLE, nc) ... and their soft contacts' cone roots (scale-free)
 
 
 class WI(IntEnum):
@@ -193,7 +194,7 @@ Problem = namedtuple(
 Work = namedtuple(
     "Work",
     "w wsave b x xt z zt Jb Jbt grad gradt wt H Hf dlt rhs ps x0 x0s wold wold1 wold2 cert "
-    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn F cases casest state has_cert tab "
+    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn tabt F cases casest state has_cert tab "
     "rowmask rowcon",
 )
 
@@ -251,6 +252,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.TABB: N_TABLE * 6,
         WF.TABW: N_TABLE * v,
         WF.TABN: N_TABLE,
+        WF.TABT: N_TABLE * nc,
     }
     wi = {
         WI.FREE: v,
@@ -365,6 +367,7 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.TABB).reshape((N_TABLE, 6)),
         _sec(wf, bw, WF.TABW).reshape((N_TABLE, nrow)),
         _sec(wf, bw, WF.TABN),
+        _sec(wf, bw, WF.TABT).reshape((N_TABLE, nc)),
         _sec(wi, bi, WI.FREE),
         CASES[c],
         CASES[t],
@@ -1262,14 +1265,18 @@ def _pick_start(pr, wk):
     if pick >= 0:
         for i in range(pr.nrow):
             w[i] = sbest * tabw[pick, i]
+        # the entry's cone roots: z scales with w and a projection's root does not change
+        # with the scale, so they are the exact guesses at s w_e (one Newton step per root)
+        for c in range(pr.nc):
+            wk.th[c] = wk.tabt[pick, c]
         state[0] = 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def _remember(pr, wk):
-    """Keep the solved load (b, w) as the previous load and in the table: it replaces the
-    entry :func:`_pick_start` found nearest if that is within 5 % of it (so the table stays
-    spread out), else the oldest one."""
+    """Keep the solved load (b, w, the cone roots) as the previous load and in the table: it
+    replaces the entry :func:`_pick_start` found nearest if that is within 5 % of it (so the
+    table stays spread out), else the oldest one."""
     prevb, b, tab, tabb, tabw, w = wk.prevb, wk.b, wk.tab, wk.tabb, wk.tabw, wk.w
     bn = 0.0
     for i in range(pr.r):
@@ -1285,6 +1292,8 @@ def _remember(pr, wk):
     wk.tabn[slot] = bn
     for i in range(pr.nrow):
         tabw[slot, i] = w[i]
+    for c in range(pr.nc):
+        wk.tabt[slot, c] = wk.th[c]
 
 
 @njit(cache=True, _nrt=False, inline="always")
