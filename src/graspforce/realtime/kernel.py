@@ -675,10 +675,13 @@ def _chol_resolve(H, n, rhs, out):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _pure_cone_norm2(pr, wk, v):
-    """|P_K(zeta)|^2, zeta = -A^T v / 2 on the pure cones, into wk.zt / xt / Jbt / casest."""
+def _pure_cone_norm2(pr, wk, v, full):
+    """|P_K(zeta)|^2, zeta = -A^T v / 2 on the pure cones, into wk.zt / xt / casest, and with
+    ``full`` the Jacobians Jbt and axt = A x (a backtracking trial needs the norm only)."""
     xt = wk.xt
-    Dc = _evaluate(pr, v, wk.zero, wk.zt, xt, wk.Jbt, wk.axt, wk.ths, wk.casest, False, True)
+    Dc = _evaluate(
+        pr, v, wk.zero, wk.zt, xt, wk.Jbt, wk.axt, wk.ths, wk.casest, False, full, full
+    )
     acc = 0.0
     for j in range(pr.m):
         acc += xt[j] * xt[j]
@@ -769,7 +772,7 @@ def _polish(pr, wk, v):
     for _ in range(_POLISH_IT):
         if _exact(pr, wk, v):
             return True
-        n2, _ = _pure_cone_norm2(pr, wk, v)  # xt, Jbt, casest, axt = A x at v
+        n2, _ = _pure_cone_norm2(pr, wk, v, True)  # xt, Jbt, casest, axt = A x at v
         nF = 0
         for i in range(nrow):
             if i < r or v[i] > 0.0:
@@ -806,7 +809,7 @@ def _polish(pr, wk, v):
                 i = F[a]
                 nv = vsave[i] + step * (dlt[a] - t * ps[a])
                 v[i] = nv if (i < r or nv > 0.0) else 0.0
-            n2t, _ = _pure_cone_norm2(pr, wk, v)
+            n2t, _ = _pure_cone_norm2(pr, wk, v, False)
             if n2t < n2:
                 break
             step *= 0.5
