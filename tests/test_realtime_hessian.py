@@ -75,3 +75,26 @@ def test_hessian_matches_numpy(nc, seed, touch):
         np.testing.assert_allclose(
             H[:nF, :nF], want, rtol=1e-12, atol=1e-12 * np.abs(want).max()
         )
+
+
+def test_row_contacts_stay_in_their_sections():
+    """The kernel's row masks (nrow + 1, the last a made-flag) and lists in a solver's wi: an
+    equality row touches every contact, and writing the flag must not overrun into the lists."""
+    import graspforce.scenarios as scenarios
+    from graspforce.realtime import RealtimeSolver
+    from graspforce.realtime import kernel as K
+
+    p = scenarios.paper_grasp("cylinder", "soft").problem
+    rt = RealtimeSolver(p)
+    rt.solve(scenarios.loads("cylinder")[5])
+    nc, m, r, q, k = (int(v) for v in rt._ci[:5])
+    bi = K.bounds(K.layout(nc, m, r, q, k)[2])
+    mask = rt._wi[bi[K.WI.ROWMASK] : bi[K.WI.ROWMASK + 1]]
+    con = rt._wi[bi[K.WI.ROWCON] : bi[K.WI.ROWCON + 1]].reshape(r + q, nc + 1)
+    assert mask.size == r + q + 1 and mask[-1] == 1
+    assert (con[:r, 0] == nc).all()  # equality rows: every contact listed
+    assert (mask[:r] == (1 << nc) - 1).all()
+    A = rt._cf[: (r + q) * m].reshape(r + q, m)  # CF.A is the first section
+    for i in range(r, r + q):
+        touched = [c for c in range(nc) if np.any(A[i, p.offsets[c] : p.offsets[c + 1]] != 0)]
+        assert list(con[i, 1 : 1 + con[i, 0]]) == touched

@@ -260,7 +260,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WI.STATE: 1,
         WI.HAS_CERT: 2,
         WI.TAB: 3,
-        WI.ROWMASK: v,
+        WI.ROWMASK: v + 1,
         WI.ROWCON: v * (nc + 1),
     }
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
