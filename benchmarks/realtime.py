@@ -159,8 +159,6 @@ def bench(
     ]
     unverified = sum(a.found and not a.check() for a in rt_sols)
     its = np.array([a.iterations for a in rt_sols if not a.info.get("fallback")], dtype=int)
-    rt.reset()
-    rt.stats.update(solves=0, fallback=0, infeasible=0)
     gc.disable()
     try:
         t_into, c_into = best_of(repeat, rt, lambda g: rt.solve_into(g, out), loads)

@@ -501,12 +501,11 @@ def _hessian_arrays(A, m, nc, r, nrow, kinds, offs, F, nF, Jb, cases, H, B, mask
             _times_jacobian4(A, F, nF, o, Jb[c], B, mask, c, sparse)
         else:
             _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B, mask, c, sparse)
-    full = (1 << nc) - 1 if sparse else 0
     for a in range(nF):
         ra = F[a]
         for bb in range(a, nF):
             rb = F[bb]  # F lists equality rows first: rb < r only if ra < r too
-            if not sparse or (mask[ra] == full and (rb < r or 2 * con[rb, 0] > nc)):
+            if not sparse or (con[ra, 0] == nc and (rb < r or 2 * con[rb, 0] > nc)):
                 # B[a] is formed on every contact and row rb touches most of them (random
                 # Jacobians: every joint moves every contact): the vectorised dense dot
                 v = 0.5 * _dense_dot(A, B, a, rb, m)
@@ -972,7 +971,7 @@ def _interior_band(pr, wk):
     lies inside the cone along the trial's z(alpha) = z + alpha (zt - z); 0 if none.
 
     Returns the middle of the first such band.  Why: a soft cone is very thin in torsion
-    (1/(w mu_t) ~ 300 times the tangential axes on the paper's hands), so a Newton step taken
+    (1/(w mu_t) ~ 340 times the tangential axes on the paper's hands), so a Newton step taken
     with a contact's torsion nearly clipped (J ~ 0 in that direction) crosses the thin
     interior band in one go and lands on the far side of it; halving the step then crawls
     towards the band from outside for several iterations.  Stepping into the band makes the
