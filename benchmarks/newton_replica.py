@@ -270,11 +270,13 @@ def replay(problem, loads) -> list[dict]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grasp", default="cylinder")
-    ap.add_argument("--model", default="soft")
+    ap.add_argument("--grasp", choices=("tip", "tripod", "cylinder"), default="cylinder")
+    ap.add_argument("--model", choices=("hard", "soft"), default="soft")
     ap.add_argument("--order", choices=("sweep", "random"), default="random")
     ap.add_argument("--trace", type=int, default=0, help="print the N slowest loads' steps")
     args = ap.parse_args()
+    if args.trace < 0:
+        ap.error(f"--trace must be a number of loads >= 0, got {args.trace}")
     sc = scenarios.paper_grasp(args.grasp, args.model)
     loads = scenarios.loads(args.grasp)
     if args.order == "random":

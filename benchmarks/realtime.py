@@ -221,6 +221,8 @@ def main() -> None:
         help="timed passes per stream; each load's best is kept (default 1: one pass)",
     )
     args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat must be a positive number of passes, got {args.repeat}")
     print(
         "latency [ms] median/p99/max; ratios at the median vs rt.into; fb = fallbacks to "
         "socp; mism = status mismatches vs socp; rel = worst relative objective difference"
