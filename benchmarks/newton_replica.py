@@ -7,8 +7,9 @@ The compiled kernel (``graspforce.realtime.kernel``) takes ~1 minute to recompil
 change and shows nothing of its iterations.  This module repeats its Newton loop step for step in
 numpy, on the very arrays of a ``RealtimeSolver`` (its A, b, cones, warm-start table), calling the
 kernel's own compiled projections (``cones.project_contact``): the free rows, the damped
-Cholesky direction with its drops, the line search with its interior-band trial and the damping
-rule.  Ray tests (infeasibility certificates) are left out, so only loads the kernel solves are
+Cholesky direction with its drops, the line search with its interior-band trial, the
+Levenberg-Marquardt retry after ``kernel._FIRST_TRIALS`` failed trials and the damping rule.  Ray
+tests (infeasibility certificates) are left out, so only loads the kernel solves are
 replayed.  For every load of a stream it takes the kernel's warm start (the table pick, with the
 entry's cone roots), runs both, and reports how often the iteration and line-evaluation counts
 differ (0 when the replica is faithful; ``tests/test_newton_replica.py`` checks it).
@@ -173,6 +174,30 @@ class Step:
     roots: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
+def line_search(kv, b, p, F, dl, th, pg, near, limit):
+    """kernel._line_search: (accepted Point or None, step for the damping, trials, alpha)."""
+    alpha, banded = 1.0, False
+    for ls in range(limit):
+        wt = p.w.copy()
+        for a, i in enumerate(F):
+            v = p.w[i] + alpha * dl[a]
+            wt[i] = v if (i < kv.r or v > 0.0) else 0.0
+        t = evaluate(kv, b, wt, th)
+        if t.D >= p.D + 1e-4 * float(p.grad @ (wt - p.w)) or (
+            near and projected_gradient(kv, t) <= 0.5 * pg
+        ):
+            return t, 1.0 if banded else alpha, ls + 1, math.nan if banded else alpha
+        if ls == 0:
+            band = interior_band(kv, p, t.z)
+            if band > 0.0:
+                alpha, banded = band, True
+                continue
+        if banded:
+            alpha, banded = 1.0, False
+        alpha *= 0.5
+    return None, alpha, limit, alpha
+
+
 def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
     """kernel._newton without ray tests: (iterations or -1 on failure, trials, trace)."""
     b = kv.b(g)
@@ -189,40 +214,21 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
         it += 1
         F, dl = direction(kv, p, 1e-12 + kappa * min(1.0, pg / sc))
         near = pg <= 1e-5 * sc
-        alpha, banded, accepted = 1.0, False, None
-        for ls in range(60):
-            wt = p.w.copy()
-            for a, i in enumerate(F):
-                v = p.w[i] + alpha * dl[a]
-                wt[i] = v if (i < kv.r or v > 0.0) else 0.0
-            t = evaluate(kv, b, wt, th)
-            if t.D >= p.D + 1e-4 * float(p.grad @ (wt - p.w)) or (
-                near and projected_gradient(kv, t) <= 0.5 * pg
-            ):
-                accepted = t
-                break
-            if ls == 0:
-                band = interior_band(kv, p, t.z)
-                if band > 0.0:
-                    alpha, banded = band, True
-                    continue
-            if banded:
-                alpha, banded = 1.0, False
-            alpha *= 0.5
-        trials += ls + 1
-        step = 1.0 if banded else alpha
-        trace[-1].alpha, trace[-1].trials, trace[-1].free = (
-            math.nan if banded else alpha,
-            ls + 1,
-            len(F),
-        )
-        if accepted is None:
+        t, step, ls, alpha = line_search(kv, b, p, F, dl, th, pg, near, K._FIRST_TRIALS)
+        if t is None:  # the Levenberg-Marquardt retry
+            kappa = min(kappa * 1e3, 1e2)
+            F, dl = direction(kv, p, 1e-12 + kappa * min(1.0, pg / sc))
+            t, step, ls2, alpha = line_search(kv, b, p, F, dl, th, pg, near, 60)
+            ls += ls2
+        trials += ls
+        trace[-1].alpha, trace[-1].trials, trace[-1].free = alpha, ls, len(F)
+        if t is None:
             return -1, trials, trace
         if step == 1.0:
             kappa = max(kappa * 0.1, 1e-8)
         elif step < 0.25:
             kappa = min(kappa * 10.0, 1e2)
-        p = accepted
+        p = t
     return -1, trials, trace
 
 

@@ -62,27 +62,45 @@ class LazySolution(Solution):
         self.__dict__["_certificate"] = value
 
 
-def optimal_solution(
-    problem, wrench, lam, objective: float, solve_time: float, iterations: int, make
+def lazy_solution(
+    problem,
+    wrench,
+    lam,
+    status: str,
+    objective: float,
+    solve_time: float,
+    iterations: int,
+    info: dict,
+    make,
 ) -> LazySolution:
-    """The real-time "optimal" answer, built without the dataclass __init__ (part of the timed
-    call): the same fields as ``LazySolution(problem, wrench, lam, "optimal", "realtime", ...)``
-    (the status is known valid), with ``make()`` building the certificate on first access."""
+    """A real-time answer built without the dataclass __init__ (part of the timed call): the
+    same fields as ``LazySolution(problem, wrench, lam, status, "realtime", ...)`` for a status
+    known valid, with ``make()`` (or None) building the certificate on first access."""
     sol = object.__new__(LazySolution)
     sol.__dict__.update(
         problem=problem,
         wrench=wrench,
         lam=lam,
-        status="optimal",
+        status=status,
         method="realtime",
         objective=objective,
         solve_time=solve_time,
         iterations=iterations,
-        info={"fallback": False},
+        info=info,
         _certificate=None,
         _make_certificate=make,
     )
     return sol
+
+
+def optimal_solution(
+    problem, wrench, lam, objective: float, solve_time: float, iterations: int, make
+) -> LazySolution:
+    """The real-time "optimal" answer (:func:`lazy_solution`)."""
+    info = {"fallback": False}
+    return lazy_solution(
+        problem, wrench, lam, "optimal", objective, solve_time, iterations, info, make
+    )
 
 
 class KernelDuals:

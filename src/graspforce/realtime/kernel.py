@@ -94,14 +94,29 @@ UNDECIDED = 6
 #: indices into the tolerance section (CF.TOLS)
 TOL_EQ, TOL_CONE, TOL_TORQUE, TOL_NEWTON, TOL_BOUND = 0, 1, 2, 3, 4
 N_TOLS = 5
+#: LLVM flags of the arithmetic-heavy loops (dot products, axpys, the Cholesky factor): sums
+#: may be reordered and fused (vectorised) and divisions become reciprocal products; no
+#: finite-math assumptions, so NaN and infinity tests keep their meaning
+_FAST = {"reassoc", "contract", "nsz", "arcp"}
 #: iterations of the certificate polish
 _POLISH_IT = 12
 #: solved loads kept as warm starts for jumps (nearest b = S g wins, see _pick_start)
 N_TABLE = 256
 #: exact infeasibility certificates kept and tried first on every load
 N_CERTS = 8
+#: line-search trials (the full step, the band, then halvings to 1/256) before the direction
+#: is recomputed with a larger damping
+_FIRST_TRIALS = 10
 #: candidate rays that pass the bound but polish to no exact certificate before UNDECIDED
 _MAX_MISSES = 8
+#: the speculative gate (see _settle): a candidate whose bound exceeds _SPEC_MULT * kmax
+#: times the force scale, kmax the largest |x| / scale of the loads solved so far, is
+#: polished below the TOL_BOUND gate, at most _SPEC_TRIES times per load; a failure costs
+#: time only (no miss, no status)
+_SPEC_MULT = 4.0
+_SPEC_TRIES = 2
+#: _settle's code for a speculative polish that found no certificate (keep iterating)
+_POLISHED = -1
 
 
 class CF(IntEnum):
@@ -162,10 +177,11 @@ class WF(IntEnum):
     ZERO = 24  # (m,) zeros: the x0 of the pure cones (certificate tests)
     VSAVE = 25  # (nrow,) the polish's last ray
     PREVB = 26  # (6,) b[:r] of the load the warm start w was solved for
-    TABB = 27  # (N_TABLE, 6) a table of solved loads' b[:r] ...
-    TABW = 28  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
-    TABN = 29  # (N_TABLE,) |b_e|^2 of the entries
-    TABT = 30  # (N_TABLE, nc) ... and their soft contacts' cone roots (scale-free)
+    KMAX = 27  # (1,) the largest |x| / force scale of the loads solved (speculative gate)
+    TABB = 28  # (N_TABLE, 6) a table of solved loads' b[:r] ...
+    TABW = 29  # (N_TABLE, nrow) ... and their multipliers (warm starts after a jump)
+    TABN = 30  # (N_TABLE,) |b_e|^2 of the entries
+    TABT = 31  # (N_TABLE, nc) ... and their soft contacts' cone roots (scale-free)
 
 
 class WI(IntEnum):
@@ -179,6 +195,7 @@ class WI(IntEnum):
     ROWMASK = 5  # (nrow + 1,) contacts each row touches, bit c, then 1 once made (see
     # _row_contacts; zeroed with wi, so a batch member makes its own)
     ROWCON = 6  # (nrow, nc + 1) the same as a list: count, then the contacts
+    SPEC = 7  # (1,) speculative polishes left for this load (_SPEC_TRIES at its start)
 
 
 _NCF, _NWF, _NWI = len(CF), len(WF), len(WI)
@@ -194,8 +211,8 @@ Problem = namedtuple(
 Work = namedtuple(
     "Work",
     "w wsave b x xt z zt Jb Jbt grad gradt wt H Hf dlt rhs ps x0 x0s wold wold1 wold2 cert "
-    "ax axt th ths B Dc zero vsave prevb tabb tabw tabn tabt F cases casest state has_cert tab "
-    "rowmask rowcon",
+    "ax axt th ths B Dc zero vsave prevb kmax tabb tabw tabn tabt F cases casest state "
+    "has_cert tab rowmask rowcon spec",
 )
 
 
@@ -249,6 +266,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WF.ZERO: m,
         WF.VSAVE: v,
         WF.PREVB: 6,
+        WF.KMAX: 1,
         WF.TABB: N_TABLE * 6,
         WF.TABW: N_TABLE * v,
         WF.TABN: N_TABLE,
@@ -262,6 +280,7 @@ def layout(nc: int, m: int, r: int, q: int, k: int) -> tuple[dict, dict, dict]:
         WI.TAB: 3,
         WI.ROWMASK: v + 1,
         WI.ROWCON: v * (nc + 1),
+        WI.SPEC: 1,
     }
     for sizes, enum in ((cf, CF), (wf, WF), (wi, WI)):  # every section sized, in order
         assert list(sizes) == list(enum)
@@ -364,6 +383,7 @@ def views(cf, ci, wf, wi):
         _sec(wf, bw, WF.ZERO),
         _sec(wf, bw, WF.VSAVE),
         _sec(wf, bw, WF.PREVB),
+        _sec(wf, bw, WF.KMAX),
         _sec(wf, bw, WF.TABB).reshape((N_TABLE, 6)),
         _sec(wf, bw, WF.TABW).reshape((N_TABLE, nrow)),
         _sec(wf, bw, WF.TABN),
@@ -376,6 +396,7 @@ def views(cf, ci, wf, wi):
         _sec(wi, bi, WI.TAB),
         _sec(wi, bi, WI.ROWMASK),
         _sec(wi, bi, WI.ROWCON).reshape((nrow, nc + 1)),
+        _sec(wi, bi, WI.SPEC),
     )
     return pr, wk
 
@@ -396,7 +417,7 @@ def _evaluate(pr, w, x0, z, x, Jb, ax, th, cases, fmin, jac, want_ax=True):
     return Dc
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def _evaluate_arrays(A, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, Jb, th, cases,
                      fmin, jac):  # fmt: skip
     """x(w) = P_C(z), z = x0 - A^T w / 2, the cases; returns the b-free part of D.
@@ -426,7 +447,7 @@ def _evaluate_arrays(A, nrow, m, nc, kinds, offs, mu, d3, fm, w, x0, z, x, Jb, t
     return Dc
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def _times_x(AT, nrow, m, x, ax):
     """ax = A x by column axpys (A^T stored): vectorised, released contacts skipped."""
     for i in range(nrow):
@@ -476,7 +497,7 @@ def _hessian(pr, wk, F, nF, Jb, cases, H):
 _MASK_CONTACTS = 62
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def _hessian_arrays(A, m, nc, r, nrow, kinds, offs, F, nF, Jb, cases, H, B, mask, con):
     """H[:nF, :nF] = A_F dP A_F^T / 2 (dP block diagonal: the contacts' Jacobians).
 
@@ -633,7 +654,7 @@ def _chol_solve(H, n, delta, rhs, out):
     return True
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def _chol_factor(H, n, delta):
     """H + delta I = L L^T in place (L in the lower triangle); False if not PD."""
     for i in range(n):
@@ -655,7 +676,7 @@ def _chol_factor(H, n, delta):
     return True
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def _chol_resolve(H, n, rhs, out):
     """Solve with the Cholesky factor already in H's lower triangle."""
     for i in range(n):
@@ -688,16 +709,17 @@ def _pure_cone_norm2(pr, wk, v, full):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _bound_exceeds(pr, wk, v, btv, rmax):
-    """True when v proves every feasible |x| >= btv / (2 |P_K(zeta)|) > rmax, zeta = -A^T v/2.
+def _bound_level(pr, wk, v, btv, rlo, rhi):
+    """How far v's bound on every feasible |x|, btv / (2 |P_K(zeta)|) (zeta = -A^T v / 2),
+    reaches: 0 not above rlo, 1 above rlo only, 2 above rhi >= rlo.
 
     Contact by contact from the stored A^T, stopping as soon as |P_K(zeta)| exceeds
-    btv / (2 rmax): a candidate that fails (every candidate on a feasible load) usually costs
-    one or two contacts.
+    btv / (2 rlo): a candidate that fails (every candidate on a feasible load, whose bound
+    cannot exceed its own |x|) usually costs one or two contacts.
     """
     if not btv > 0.0:
-        return False
-    lim = btv / (2.0 * rmax) if rmax > 0.0 else math.inf
+        return 0
+    lim = btv / (2.0 * rlo) if rlo > 0.0 else math.inf
     lim2 = lim * lim
     acc = 0.0
     xs = wk.xt
@@ -706,8 +728,9 @@ def _bound_exceeds(pr, wk, v, btv, rmax):
         for j in range(o, o + s):
             acc += xs[j] * xs[j]
         if acc > lim2:
-            return False
-    return True
+            return 0
+    hi = btv / (2.0 * rhi) if rhi > 0.0 else math.inf
+    return 2 if acc <= hi * hi else 1
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -820,15 +843,26 @@ def _polish(pr, wk, v):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _settle(pr, wk, v, btv, rmax):
-    """A candidate ray v (copied to wk.wt first if it is not) passed the bound test or not.
+def _settle(pr, wk, v, btv, rmax, rspec):
+    """A candidate ray v (copied to wk.wt first if it is not) passed a bound test or not.
 
-    Returns 0 (bound not exceeded: keep iterating), INFEASIBLE (exact certificate found and
-    stored) or UNDECIDED (the bound says every feasible force is huge, but no exact ray).
+    Above rmax the candidate is polished (:func:`_polish`) and a failure is a miss.  Above
+    rspec < rmax only, while the load has speculative tries left (wk.spec), it is polished
+    too, and a failure just costs the try: on a feasible load no candidate's bound exceeds
+    the feasible |x|, so with rspec above the forces solved so far (see solve_one) a feasible
+    load rarely spends one, while an infeasible one is often certified iterations before its
+    bound reaches rmax.  Returns 0 (keep iterating), _POLISHED (a speculative polish found no
+    certificate: keep iterating), INFEASIBLE (exact certificate found and stored) or UNDECIDED
+    (the bound says every feasible force is huge, but no exact ray).  A polish overwrites the
+    Newton direction's buffers (F, dlt, H).
     """
-    cert, has_cert = wk.cert, wk.has_cert
-    if not _bound_exceeds(pr, wk, v, btv, rmax):
+    cert, has_cert, spec = wk.cert, wk.has_cert, wk.spec
+    rlo = rspec if (spec[0] > 0 and rspec < rmax) else rmax
+    level = _bound_level(pr, wk, v, btv, rlo, rmax)
+    if level == 0:
         return 0
+    if level == 1:
+        spec[0] -= 1
     wt = wk.wt
     for i in range(pr.nrow):
         wt[i] = v[i]
@@ -838,11 +872,11 @@ def _settle(pr, wk, v, btv, rmax):
         has_cert[0] = min(has_cert[0] + 1, N_CERTS)
         has_cert[1] = (has_cert[1] + 1) % N_CERTS
         return INFEASIBLE
-    return UNDECIDED
+    return _POLISHED if level == 1 else UNDECIDED
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _ray_tests(pr, wk, it, rmax):
+def _ray_tests(pr, wk, it, rmax, rspec):
     """The per-iteration certificate tests on w and on the drifts; 0 or a final status."""
     wold2, wold1, wold = wk.wold2, wk.wold1, wk.wold
     r, nrow, b, w, wt = pr.r, pr.nrow, wk.b, wk.w, wk.wt
@@ -850,8 +884,8 @@ def _ray_tests(pr, wk, it, rmax):
         btw = 0.0
         for i in range(nrow):
             btw += b[i] * w[i]
-        code = _settle(pr, wk, w, btw, rmax)
-        if code != 0:
+        code = _settle(pr, wk, w, btw, rmax, rspec)
+        if code > 0:
             return code
     if it >= 3:  # the drift over the last two steps (not on the first steps of every load)
         btv = 0.0
@@ -861,8 +895,8 @@ def _ray_tests(pr, wk, it, rmax):
                 v = 0.0
             wt[i] = v
             btv += b[i] * v
-        code = _settle(pr, wk, wt, btv, rmax)
-        if code != 0:
+        code = _settle(pr, wk, wt, btv, rmax, rspec)
+        if code > 0:
             return code
     for i in range(nrow):
         wold2[i] = wold1[i]
@@ -874,8 +908,8 @@ def _ray_tests(pr, wk, it, rmax):
                 v = w[i] - wold[i]
                 wt[i] = 0.0 if (i >= r and v < 0.0) else v
                 btv += b[i] * wt[i]
-            code = _settle(pr, wk, wt, btv, rmax)
-            if code != 0:
+            code = _settle(pr, wk, wt, btv, rmax, rspec)
+            if code > 0:
                 return code
         for i in range(nrow):
             wold[i] = w[i]
@@ -1017,7 +1051,7 @@ def _interior_band(pr, wk):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _line_search(pr, wk, nF, D, pg, sc):
+def _line_search(pr, wk, nF, D, pg, sc, limit):
     """Armijo backtracking on D along dlt; returns (accepted, step, D, Dc, trials): step is
     the accepted alpha (1 for a band step), which sets the damping of the next direction.
 
@@ -1032,7 +1066,7 @@ def _line_search(pr, wk, nF, D, pg, sc):
     near = pg <= 1e-5 * sc
     alpha = 1.0
     banded = False
-    for _ls in range(60):
+    for _ls in range(limit):
         for i in range(nrow):
             wt[i] = w[i]
         for a in range(nF):
@@ -1069,7 +1103,7 @@ def _line_search(pr, wk, nF, D, pg, sc):
             alpha = 1.0  # the band failed too: back to plain halving, from 1/2
             banded = False
         alpha *= 0.5
-    return False, alpha, D, 0.0, 60
+    return False, alpha, D, 0.0, limit
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -1093,7 +1127,7 @@ def _accept(pr, wk):
 
 
 @njit(cache=True, _nrt=False)
-def _newton(pr, wk, D, bmax, rmax, maxit, info):
+def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
     """The Newton loop from the current iterate; returns (status, iterations, line steps)."""
     tols, wt, F, dlt, b = pr.tols, wk.wt, wk.F, wk.dlt, wk.b
     tol = tols[TOL_NEWTON]
@@ -1111,7 +1145,7 @@ def _newton(pr, wk, D, bmax, rmax, maxit, info):
         info[1] = pg
         if pg <= tol * sc:
             return OPTIMAL, it, nls
-        code = _ray_tests(pr, wk, it, rmax)
+        code = _ray_tests(pr, wk, it, rmax, rspec)
         if code == UNDECIDED:
             misses += 1  # no exact certificate yet: the iterates may still give one
         if code == INFEASIBLE or misses >= _MAX_MISSES:
@@ -1119,7 +1153,8 @@ def _newton(pr, wk, D, bmax, rmax, maxit, info):
         it += 1
         # Levenberg-Marquardt term ~ |projected gradient| (superlinear near the optimum,
         # bounded steps along H's null directions); kappa adapts to how the last step went
-        nF, ok = _direction(pr, wk, 1e-12 + kappa * min(1.0, pg / sc))
+        delta = 1e-12 + kappa * min(1.0, pg / sc)
+        nF, ok = _direction(pr, wk, delta)
         if not ok:
             return NO_CONVERGENCE, it, nls
         if it >= 4:
@@ -1135,15 +1170,28 @@ def _newton(pr, wk, D, bmax, rmax, maxit, info):
                     v = 0.0
                 wt[i] = v
                 btv += b[i] * v
-            code = _settle(pr, wk, wt, btv, rmax)
+            code = _settle(pr, wk, wt, btv, rmax, rspec)
             if code == UNDECIDED:
                 misses += 1
             if code == INFEASIBLE or misses >= _MAX_MISSES:
                 return code, it, nls
-        accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc)
+            if code != 0:  # a failed polish used the direction's buffers: form it again
+                nF, ok = _direction(pr, wk, delta)
+                if not ok:
+                    return NO_CONVERGENCE, it, nls
+        accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, _FIRST_TRIALS)
         nls += ls
         if not accepted:
-            return NO_CONVERGENCE, it, nls
+            # the step was far too long (H nearly singular along it, e.g. along a diverging
+            # ray): a Levenberg-Marquardt retry with a 1000x damping, fully backtracked
+            kappa = min(kappa * 1e3, 1e2)
+            nF, ok = _direction(pr, wk, 1e-12 + kappa * min(1.0, pg / sc))
+            if not ok:
+                return NO_CONVERGENCE, it, nls
+            accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, 60)
+            nls += ls
+            if not accepted:
+                return NO_CONVERGENCE, it, nls
         if alpha == 1.0:
             kappa = max(kappa * 0.1, 1e-8)
         elif alpha < 0.25:
@@ -1221,6 +1269,34 @@ def _scaled_match(bb, bt, tt):
     return max(bb - bt * s, 0.0) + _PAR_W * d, s
 
 
+@njit(cache=True, _nrt=False, fastmath=_FAST)
+def _scan_table(tabb, tabn, b, r, n, bb, best):
+    """The table scan of :func:`_pick_start` over its n entries: (pick or -1, its scale s,
+    the entry nearest b unscaled).  An entry is picked when its :func:`_scaled_match`
+    distance is below half the best so far (``best`` starts at the previous load's).
+
+    A function of its own (compiled apart, with _FAST), not inlined into the solve.
+    """
+    sbest = 1.0
+    pick = -1
+    near = -1
+    dnear = math.inf
+    for e in range(n):
+        bt = 0.0
+        for i in range(r):
+            bt += b[i] * tabb[e, i]
+        d, se = _scaled_match(bb, bt, tabn[e])
+        du = bb - 2.0 * bt + tabn[e]
+        if du < dnear:
+            dnear = du
+            near = e
+        if d < 0.5 * best:
+            best = d
+            sbest = se
+            pick = e
+    return pick, sbest, near
+
+
 @njit(cache=True, _nrt=False, inline="always")
 def _pick_start(pr, wk):
     """Warm start s w_e from the table entry whose scaled load s b_e is nearest b, if it is
@@ -1248,21 +1324,7 @@ def _pick_start(pr, wk):
     pick = -1
     near = (tab[1] - 1) % N_TABLE if tab[0] > 0 else -1  # the last entry written
     if best > _NEAR * bb:
-        dnear = math.inf
-        for e in range(tab[0]):
-            tb = tabb[e]
-            bt = 0.0
-            for i in range(r):
-                bt += b[i] * tb[i]
-            d, se = _scaled_match(bb, bt, tabn[e])
-            du = bb - 2.0 * bt + tabn[e]
-            if du < dnear:
-                dnear = du
-                near = e
-            if d < 0.5 * best:
-                best = d
-                sbest = se
-                pick = e
+        pick, sbest, near = _scan_table(tabb, tabn, b, r, tab[0], bb, best)
     tab[2] = near
     if pick >= 0:
         for i in range(pr.nrow):
@@ -1370,6 +1432,9 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
         if _exact(pr, wk, cert[e]):
             return INFEASIBLE
     rmax = tols[TOL_BOUND] * scale
+    # no speculation without a solved load (a cold solve, a batch member): rspec = rmax
+    rspec = _SPEC_MULT * wk.kmax[0] * scale if wk.kmax[0] > 0.0 else rmax
+    wk.spec[0] = _SPEC_TRIES
     plain = True  # no smoothing target: the table's entries solve the same problem
     for j in range(pr.m):
         if x0[j] != 0.0:
@@ -1378,7 +1443,7 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
     if plain:
         _pick_start(pr, wk)
     D = _start(pr, wk, scale)
-    status, it, nls = _newton(pr, wk, D, bmax, rmax, maxit, info)
+    status, it, nls = _newton(pr, wk, D, bmax, rmax, rspec, maxit, info)
     info[0] = it
     info[3] = nls
     if status != OPTIMAL:
@@ -1386,8 +1451,12 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
             w[i] = wsave[i]  # keep the last good warm start
         return status
     state[0] = 1
+    xn2 = 0.0
     for j in range(pr.m):
         x0s[j] = x0[j]
+        xn2 += wk.x[j] * wk.x[j]
+    if scale > 0.0:
+        wk.kmax[0] = max(wk.kmax[0], math.sqrt(xn2) / scale)
     if plain:
         _remember(pr, wk)
     _finish(g, pr, wk, lam)

@@ -13,6 +13,7 @@ duals; the Farkas ray when infeasible) is built on first access (:mod:`.certific
 
 from __future__ import annotations
 
+import math
 import operator
 import time
 from typing import Any, NamedTuple
@@ -24,7 +25,7 @@ from ..conic_form import ConicForm
 from ..errors import DimensionError, InputError
 from ..problem import TOLERANCES, ForceProblem, Solution
 from . import kernel as K
-from .certificate import KernelDuals, LazySolution, optimal_solution, pick_ray
+from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
 from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
@@ -301,7 +302,8 @@ class RealtimeSolver:
         self._theta = wsec[K.WF.THETA]  # the cone-root guesses
         self._state = isec[K.WI.STATE]  # 1: the saved state is valid
         self._has_cert = isec[K.WI.HAS_CERT]  # 1: an exact certificate is kept
-        self._table = (isec[K.WI.TAB], wsec[K.WF.PREVB])  # warm-start table, previous b
+        # warm-start table, previous b, the largest force seen (the speculative gate)
+        self._table = (isec[K.WI.TAB], wsec[K.WF.PREVB], wsec[K.WF.KMAX])
         self._winv = winv
         self._weights = p.weights.copy()
         self.rank, self.n_torque_rows = r, q
@@ -547,18 +549,10 @@ class RealtimeSolver:
             extra: dict[str, Any] = {"fallback": False, "reason": _REASON[code]}
             if code == K.OUTSIDE_RANGE:
                 extra["range_residual"] = p.range_residual(g)
-            sol = LazySolution(
-                p,
-                g,
-                np.full(p.n_vars, np.nan),
-                "infeasible",
-                "realtime",
-                solve_time=elapsed,
-                iterations=int(info[0]),
-                info=extra,
-            )
-            sol.__dict__["_make_certificate"] = self._ray_maker(g, code, ray)
-            return sol
+            # lam is NaN: the kernel writes it only for an optimal answer
+            make = self._ray_maker(g, code, ray)
+            return lazy_solution(p, g, lam, "infeasible", math.nan, elapsed, int(info[0]),
+                                 extra, make)  # fmt: skip
         if not self.fallback:
             return Solution(
                 p,
