@@ -20,11 +20,11 @@ the middle of the first band of step lengths where a soft contact on its cone's 
 inside the cone (:func:`_interior_band`: soft cones are thin in torsion, and full steps
 crossed that band); after _FIRST_TRIALS failed trials (steps down to 1/256: the direction is
 far too long, H nearly singular along it) the direction is formed again with a 1000x larger
-delta and fully backtracked (a Levenberg-Marquardt retry).  H is formed on the contacts each torque row touches (torque rows are
-sparse: :func:`_hessian_arrays`).  Converged when the projected gradient (= primal
-infeasibility and complementarity) is below tol times the problem's own force scale
-max(|b|_inf, |x|_inf): every tolerance is relative, so the iterates of a problem scaled by s
-are s times the iterates of the original.
+delta and fully backtracked (a Levenberg-Marquardt retry).  H is formed on the contacts each
+torque row touches (torque rows are sparse: :func:`_hessian_arrays`).  Converged when the
+projected gradient (= primal infeasibility and complementarity) is below tol times the
+problem's own force scale max(|b|_inf, |x|_inf): every tolerance is relative, so the iterates
+of a problem scaled by s are s times the iterates of the original.
 
 Infeasible loads (D unbounded above).  For any multiplier v (nu >= 0) and any feasible x,
 b^T v <= -(A x)^T v = 2 zeta^T x <= 2 |P_K(zeta)| |x|, zeta = -A^T v / 2 (K the pure cones).
@@ -37,13 +37,16 @@ feasible |x| exceeds ``tols[TOL_BOUND]`` times the force scale, the candidate is
 Gauss-Newton on |P_K(zeta(v))|^2 at fixed b^T v (:func:`_polish`) until P_K(zeta) = 0 exactly
 (every contact in its polar cone): then the load is INFEASIBLE, with that exact certificate.
 If polishing fails the bound alone proves nothing (a feasible load may need very large forces,
-e.g. at very low friction): after _MAX_MISSES such candidates the kernel returns UNDECIDED and
-the caller hands the load to the exact ``socp`` fallback.  Below that gate a candidate is
-polished speculatively when its bound exceeds _SPEC_MULT times the largest |x| / scale of the
-loads solved so far (at most _SPEC_TRIES per load, none before a load is solved): by the bound
-itself no candidate of a feasible load exceeds that load's |x|, so a feasible load spends a try
-only when it needs 4x the forces of every load before it, and a failure costs time only.  The last exact certificate is tried first on the next load (P_K(zeta)
-does not depend on g), so a trajectory through infeasible loads costs one dot product per step.
+e.g. at very low friction): the kernel returns UNDECIDED, after _MAX_MISSES such candidates or
+at convergence after any one (relative tolerances cannot tell an answer with forces that large
+from an infeasible load's near-miss), and the caller hands the load to the exact ``socp``
+fallback.  Below that gate a candidate is polished speculatively when its bound exceeds
+_SPEC_MULT times the largest |x| / scale of the loads solved so far (at most _SPEC_TRIES per
+load, none before a load is solved): by the bound itself no candidate of a feasible load
+exceeds that load's |x|, so a feasible load spends a try only when it needs 4x the forces of
+every load before it, and a failure costs time only.  The last exact certificate is tried
+first on the next load (P_K(zeta) does not depend on g), so a trajectory through infeasible
+loads costs one dot product per step.
 
 Buffers.  Every array is preallocated by the caller: the constant data in one float buffer cf,
 the scratch in one float buffer wf and one int buffer wi, cut into the named sections of
@@ -1150,7 +1153,10 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
         pg = _proj_grad(wk.w, wk.grad, pr.r, pr.nrow)
         info[1] = pg
         if pg <= tol * sc:
-            return OPTIMAL, it, nls
+            # a candidate showed every feasible force above rmax and polished to no exact
+            # certificate: relative tolerances cannot tell such an answer from an infeasible
+            # load's near-miss, so the exact socp decides (the CERTIFY_BOUND contract)
+            return (UNDECIDED if misses > 0 else OPTIMAL), it, nls
         code = _ray_tests(pr, wk, it, rmax, rspec)
         if code == UNDECIDED:
             misses += 1  # no exact certificate yet: the iterates may still give one
