@@ -1475,7 +1475,7 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
     return _check(g, scale, lam, pr, info)
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def _check(g, scale, lam, pr, info):
     """The exact-constraint check of Solution.check, compiled (relative tolerances)."""
     G, offs, kinds, tinv, f, JT, tu = pr.G, pr.offs, pr.kinds, pr.tinv, pr.f, pr.JT, pr.tu
