@@ -77,19 +77,19 @@ def lazy_solution(
     same fields as ``LazySolution(problem, wrench, lam, status, "realtime", ...)`` for a status
     known valid, with ``make()`` (or None) building the certificate on first access."""
     sol = object.__new__(LazySolution)
-    sol.__dict__.update(
-        problem=problem,
-        wrench=wrench,
-        lam=lam,
-        status=status,
-        method="realtime",
-        objective=objective,
-        solve_time=solve_time,
-        iterations=iterations,
-        info=info,
-        _certificate=None,
-        _make_certificate=make,
-    )
+    sol.__dict__ = {  # a fresh dict assigned: 0.5 us, where update(**fields) took 0.86
+        "problem": problem,
+        "wrench": wrench,
+        "lam": lam,
+        "status": status,
+        "method": "realtime",
+        "objective": objective,
+        "solve_time": solve_time,
+        "iterations": iterations,
+        "info": info,
+        "_certificate": None,
+        "_make_certificate": make,
+    }
     return sol
 
 
