@@ -212,12 +212,12 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
         if pg <= kv.tol * sc:
             return it, trials, trace
         it += 1
-        F, dl = direction(kv, p, 1e-12 + kappa * min(1.0, pg / sc))
+        F, dl = direction(kv, p, K._damping(kappa, pg, sc))
         near = pg <= 1e-5 * sc
         t, step, ls, alpha = line_search(kv, b, p, F, dl, th, pg, near, K._FIRST_TRIALS)
         if t is None:  # the Levenberg-Marquardt retry
             kappa = min(kappa * 1e3, 1e2)
-            F, dl = direction(kv, p, 1e-12 + kappa * min(1.0, pg / sc))
+            F, dl = direction(kv, p, K._damping(kappa, pg, sc))
             t, step, ls2, alpha = line_search(kv, b, p, F, dl, th, pg, near, 60)
             ls += ls2
         trials += ls

@@ -1135,6 +1135,14 @@ def _accept(pr, wk):
                 Jb[c, a, bb] = Jbt[c, a, bb]
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def _damping(kappa, pg, sc):
+    """The Levenberg-Marquardt term delta ~ kappa |projected gradient| (relative to the force
+    scale sc): superlinear near the optimum, bounded steps along H's null directions; kappa
+    adapts to how the last step went."""
+    return 1e-12 + kappa * min(1.0, pg / sc)
+
+
 @njit(cache=True, _nrt=False)
 def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
     """The Newton loop from the current iterate; returns (status, iterations, line steps)."""
@@ -1163,9 +1171,7 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
         if code == INFEASIBLE or misses >= _MAX_MISSES:
             return code, it, nls
         it += 1
-        # Levenberg-Marquardt term ~ |projected gradient| (superlinear near the optimum,
-        # bounded steps along H's null directions); kappa adapts to how the last step went
-        delta = 1e-12 + kappa * min(1.0, pg / sc)
+        delta = _damping(kappa, pg, sc)
         nF, ok = _direction(pr, wk, delta)
         if not ok:
             return NO_CONVERGENCE, it, nls
@@ -1197,7 +1203,7 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
             # the step was far too long (H nearly singular along it, e.g. along a diverging
             # ray): a Levenberg-Marquardt retry with a 1000x damping, fully backtracked
             kappa = min(kappa * 1e3, 1e2)
-            nF, ok = _direction(pr, wk, 1e-12 + kappa * min(1.0, pg / sc))
+            nF, ok = _direction(pr, wk, _damping(kappa, pg, sc))
             if not ok:
                 return NO_CONVERGENCE, it, nls
             accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, 60)
