@@ -8,11 +8,12 @@ change and shows nothing of its iterations.  This module repeats its Newton loop
 numpy, on the very arrays of a ``RealtimeSolver`` (its A, b, cones, warm-start table), calling the
 kernel's own compiled projections (``cones.project_contact``): the free rows, the damped
 Cholesky direction with its drops, the line search with its interior-band trial, the
-Levenberg-Marquardt retry after ``kernel._FIRST_TRIALS`` failed trials and the damping rule.  Ray
-tests (infeasibility certificates) are left out, so only loads the kernel solves are
-replayed.  For every load of a stream it takes the kernel's warm start (the table pick, with the
-entry's cone roots), runs both, and reports how often the iteration and line-evaluation counts
-differ (0 when the replica is faithful; ``tests/test_newton_replica.py`` checks it).
+Levenberg-Marquardt retry after ``kernel._FIRST_TRIALS`` failed trials, the chord step that
+reuses the last factor of H (``kernel._chord``) and the damping rule.  Ray tests (infeasibility
+certificates) are left out, so only loads the kernel solves are replayed.  For every load of a
+stream it takes the kernel's warm start (the table pick, with the entry's cone roots), runs
+both, and reports how often the iteration and line-evaluation counts differ (0 when the replica
+is faithful; ``tests/test_newton_replica.py`` checks it).
 ``--trace N`` prints the N slowest loads iteration by iteration: projected gradient, accepted step
 (``band`` for a band trial), trials, free rows, each contact's case (B boundary, I interior, R
 released) and cone roots.  This is how the band trial was found: a figure, not a test.
@@ -117,9 +118,9 @@ def hessian(kv: KernelView, F: list[int], p: Point) -> np.ndarray:
     return 0.5 * B @ AF.T
 
 
-def direction(kv: KernelView, p: Point, delta: float) -> tuple[list[int], np.ndarray]:
+def direction(kv: KernelView, p: Point, delta: float) -> tuple[list[int], np.ndarray, np.ndarray]:
     """kernel._direction: free rows, (H + delta I) d = grad_F, dropping rows at nu = 0 that the
-    step would push negative."""
+    step would push negative; also returns the matrix H_FF + delta I solved with (the chord's)."""
     F = [i for i in range(kv.nrow) if i < kv.r or p.w[i] > 0.0 or p.grad[i] > 0.0]
     H = hessian(kv, F, p)
     while True:
@@ -130,12 +131,25 @@ def direction(kv: KernelView, p: Point, delta: float) -> tuple[list[int], np.nda
                 break
             except np.linalg.LinAlgError:
                 d *= 100.0
-        dl = np.linalg.solve(H + d * np.eye(len(F)), p.grad[F])
+        Hd = H + d * np.eye(len(F))
+        dl = np.linalg.solve(Hd, p.grad[F])
         drop = [a for a, i in enumerate(F) if i >= kv.r and p.w[i] <= 0.0 and dl[a] < 0.0]
         if not drop:
-            return F, dl
+            return F, dl, Hd
         F.pop(drop[0])
         H = np.delete(np.delete(H, drop[0], 0), drop[0], 1)
+
+
+def chord(kv: KernelView, p: Point, F: list[int], Hd: np.ndarray) -> np.ndarray | None:
+    """kernel._chord: the step from the earlier factor Hd of H_FF + delta I, or None when the
+    free rows are no longer F or the step would push a multiplier at 0 below."""
+    free = [i for i in range(kv.nrow) if i < kv.r or p.w[i] > 0.0 or p.grad[i] > 0.0]
+    if free != F:
+        return None
+    dl = np.linalg.solve(Hd, p.grad[F])
+    if any(i >= kv.r and p.w[i] <= 0.0 and dl[a] < 0.0 for a, i in enumerate(F)):
+        return None
+    return dl
 
 
 def interior_band(kv: KernelView, p: Point, zt: np.ndarray) -> float:
@@ -171,6 +185,7 @@ class Step:
     trials: int = 0
     free: int = 0
     cases: str = ""
+    chord: bool = False  # the step reused the last factor of H (kernel._chord)
     roots: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
@@ -204,6 +219,7 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
     bmax = float(np.abs(b).max())
     p = evaluate(kv, b, w0.copy(), th)
     kappa, it, trials, trace = 1e-4, 0, 0, []
+    fpg, same, F, Hd = math.inf, False, [], None  # the factor's relative gradient (kernel)
     while it < maxit:
         sc = max(bmax, float(np.abs(p.x).max()), 1e-300)
         pg = projected_gradient(kv, p)
@@ -212,12 +228,20 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
         if pg <= kv.tol * sc:
             return it, trials, trace
         it += 1
-        F, dl = direction(kv, p, K._damping(kappa, pg, sc))
+        dl = None
+        if same and K._CHORD * fpg * (pg / sc) <= kv.tol:
+            dl = chord(kv, p, F, Hd)
+        if dl is None:
+            F, dl, Hd = direction(kv, p, K._damping(kappa, pg, sc))
+            fpg, same = pg / sc, True
+        else:
+            trace[-1].chord = True
         near = pg <= 1e-5 * sc
         t, step, ls, alpha = line_search(kv, b, p, F, dl, th, pg, near, K._FIRST_TRIALS)
         if t is None:  # the Levenberg-Marquardt retry
             kappa = min(kappa * 1e3, 1e2)
-            F, dl = direction(kv, p, K._damping(kappa, pg, sc))
+            F, dl, Hd = direction(kv, p, K._damping(kappa, pg, sc))
+            fpg, same = pg / sc, True
             t, step, ls2, alpha = line_search(kv, b, p, F, dl, th, pg, near, 60)
             ls += ls2
         trials += ls
@@ -228,6 +252,7 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
             kappa = max(kappa * 0.1, 1e-8)
         elif step < 0.25:
             kappa = min(kappa * 10.0, 1e2)
+        same = same and np.array_equal(t.cases, p.cases)
         p = t
     return -1, trials, trace
 
@@ -301,6 +326,7 @@ def main() -> None:
         print(f"load {np.round(r['g'], 2)}: {r['it']} iterations, {r['trials']} trials")
         for k, st in enumerate(r["trace"]):
             a = "band" if math.isnan(st.alpha) else f"{st.alpha:.3g}"
+            a = "chord" if st.chord else a
             roots = " ".join(f"{v:.0e}" for v in st.roots)
             print(f"  {k:2d} pg {st.pg:.1e} step {a:>6} trials {st.trials} free {st.free:2d} "
                   f"{st.cases}  roots {roots}")  # fmt: skip

@@ -28,5 +28,7 @@ def test_replica_counts_equal_the_kernels(grasp, model, order):
     rows = [r for r in replay(sc.problem, loads[:300]) if "it" in r]
     assert len(rows) > 200
     assert sum(r["it"] > 2 for r in rows) > 50  # loads that take Newton steps, not just reuse
+    # the chord step (the last factor of H reused) is exercised, so its rule is checked too
+    assert sum(any(step.chord for step in r["trace"]) for r in rows) > 50
     for r in rows:
         assert (r["it"], r["trials"]) == (r["kernel_it"], r["kernel_trials"]), r["g"]

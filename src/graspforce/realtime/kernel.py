@@ -20,11 +20,14 @@ the middle of the first band of step lengths where a soft contact on its cone's 
 inside the cone (:func:`_interior_band`: soft cones are thin in torsion, and full steps
 crossed that band); after _FIRST_TRIALS failed trials (steps down to 1/256: the direction is
 far too long, H nearly singular along it) the direction is formed again with a 1000x larger
-delta and fully backtracked (a Levenberg-Marquardt retry).  H is formed on the contacts each
-torque row touches (torque rows are sparse: :func:`_hessian_arrays`).  Converged when the
-projected gradient (= primal infeasibility and complementarity) is below tol times the
-problem's own force scale max(|b|_inf, |x|_inf): every tolerance is relative, so the iterates
-of a problem scaled by s are s times the iterates of the original.
+delta and fully backtracked (a Levenberg-Marquardt retry).  In the quadratic phase the last
+factor of H_FF is reused (a chord step, :func:`_chord`) when it was formed at an iterate with
+the same contact cases and a gradient small enough that one chord step is expected to end the
+solve (_CHORD): it saves forming and factoring H on most loads' last step.  H is formed on
+the contacts each torque row touches (torque rows are sparse: :func:`_hessian_arrays`).
+Converged when the projected gradient (= primal infeasibility and complementarity) is below
+tol times the problem's own force scale max(|b|_inf, |x|_inf): every tolerance is relative, so
+the iterates of a problem scaled by s are s times the iterates of the original.
 
 Infeasible loads (D unbounded above).  For any multiplier v (nu >= 0) and any feasible x,
 b^T v <= -(A x)^T v = 2 zeta^T x <= 2 |P_K(zeta)| |x|, zeta = -A^T v / 2 (K the pure cones).
@@ -126,6 +129,11 @@ _SPEC_MULT = 4.0
 _SPEC_TRIES = 2
 #: _settle's code for a speculative polish that found no certificate (keep iterating)
 _POLISHED = -1
+#: the chord step (see _chord): the last factor of H is reused when _CHORD times the relative
+#: projected gradients at that factor and now is below the Newton tolerance (a chord step
+#: contracts the gradient by about the distance travelled since the factor, which the
+#: quadratic phase's gradient bounds; the paper grasps' observed constant is 7-100)
+_CHORD = 100.0
 
 
 class CF(IntEnum):
@@ -886,9 +894,11 @@ def _settle(pr, wk, v, btv, rmax, rspec):
 
 @njit(cache=True, _nrt=False, inline="always")
 def _ray_tests(pr, wk, it, rmax, rspec):
-    """The per-iteration certificate tests on w and on the drifts; 0 or a final status."""
+    """The per-iteration certificate tests on w and on the drifts: 0, _POLISHED (a
+    speculative polish found nothing: H and F were overwritten) or a final status."""
     wold2, wold1, wold = wk.wold2, wk.wold1, wk.wold
     r, nrow, b, w, wt = pr.r, pr.nrow, wk.b, wk.w, wk.wt
+    polished = 0
     if it >= 2:
         btw = 0.0
         for i in range(nrow):
@@ -896,6 +906,7 @@ def _ray_tests(pr, wk, it, rmax, rspec):
         code = _settle(pr, wk, w, btw, rmax, rspec)
         if code > 0:
             return code
+        polished |= code
     if it >= 3:  # the drift over the last two steps (not on the first steps of every load)
         btv = 0.0
         for i in range(nrow):
@@ -907,6 +918,7 @@ def _ray_tests(pr, wk, it, rmax, rspec):
         code = _settle(pr, wk, wt, btv, rmax, rspec)
         if code > 0:
             return code
+        polished |= code
     for i in range(nrow):
         wold2[i] = wold1[i]
         wold1[i] = w[i]
@@ -920,9 +932,10 @@ def _ray_tests(pr, wk, it, rmax, rspec):
             code = _settle(pr, wk, wt, btv, rmax, rspec)
             if code > 0:
                 return code
+            polished |= code
         for i in range(nrow):
             wold[i] = w[i]
-    return 0
+    return polished
 
 
 # ------------------------------------------------------------------------- Newton pieces
@@ -975,6 +988,39 @@ def _direction(pr, wk, delta):
                 Hf[a, bb] = Hf[a + 1, bb]
         nF -= 1
     return nF, False
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _chord(pr, wk, nF):
+    """The chord step: dlt = (H_FF + delta I)^-1 grad_F from the factor already in wk.H
+    (formed at an earlier iterate with the same contact cases); False, with nothing usable,
+    when the free rows are no longer F[:nF] or the step would push a multiplier at 0 below.
+
+    Near the optimum the Hessian changes by about the distance travelled since the factor,
+    so one chord step from the factor of the previous, already small, gradient ends the
+    solve as the Newton step would, without forming and factoring H (a third of an
+    iteration's cost).
+    """
+    r, nrow, w, grad, F, rhs, dlt = pr.r, pr.nrow, wk.w, wk.grad, wk.F, wk.rhs, wk.dlt
+    a = 0
+    for i in range(nrow):
+        listed = a < nF and F[a] == i
+        if i < r or w[i] > 0.0 or grad[i] > 0.0:
+            if not listed:
+                return False
+            a += 1
+        elif listed:
+            return False
+    if a != nF:
+        return False
+    for a in range(nF):
+        rhs[a] = grad[F[a]]
+    _chol_resolve(wk.H, nF, rhs, dlt)
+    for a in range(nF):
+        i = F[a]
+        if i >= r and w[i] <= 0.0 and dlt[a] < 0.0:
+            return False
+    return True
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -1118,7 +1164,7 @@ def _line_search(pr, wk, nF, D, pg, sc, limit):
 @njit(cache=True, _nrt=False, inline="always")
 def _accept(pr, wk):
     """The trial point becomes the iterate (w, and the trial halves of x, z, Jb, grad, ax,
-    cases copied over w's)."""
+    cases copied over w's); returns True when a contact's case changed."""
     w, wt, grad, gradt, ax, axt, x, xt = wk.w, wk.wt, wk.grad, wk.gradt, wk.ax, wk.axt, wk.x, wk.xt
     z, zt, cases, casest, Jb, Jbt = wk.z, wk.zt, wk.cases, wk.casest, wk.Jb, wk.Jbt
     for i in range(pr.nrow):
@@ -1128,11 +1174,14 @@ def _accept(pr, wk):
     for j in range(pr.m):
         x[j] = xt[j]
         z[j] = zt[j]
+    changed = False
     for c in range(pr.nc):
+        changed |= cases[c] != casest[c]
         cases[c] = casest[c]
         for a in range(4):
             for bb in range(4):
                 Jb[c, a, bb] = Jbt[c, a, bb]
+    return changed
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -1152,6 +1201,11 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
     it = 0
     nls = 0
     misses = 0
+    nF = 0
+    # the relative projected gradient at the iterate whose factor of H_FF wk.H holds (inf:
+    # none), and whether every contact's case is still the one at that iterate (_chord)
+    fpg = math.inf
+    same = False
     while it < maxit:
         x = wk.x
         xmax = 0.0
@@ -1170,11 +1224,16 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
             misses += 1  # no exact certificate yet: the iterates may still give one
         if code == INFEASIBLE or misses >= _MAX_MISSES:
             return code, it, nls
+        if code != 0:
+            fpg = math.inf  # a polish used H and F
         it += 1
         delta = _damping(kappa, pg, sc)
-        nF, ok = _direction(pr, wk, delta)
-        if not ok:
-            return NO_CONVERGENCE, it, nls
+        if not (same and _CHORD * fpg * (pg / sc) <= tol and _chord(pr, wk, nF)):
+            nF, ok = _direction(pr, wk, delta)
+            if not ok:
+                return NO_CONVERGENCE, it, nls
+            fpg = pg / sc
+            same = True
         if it >= 4:
             # the Newton direction as a dual ray: on an infeasible load H is (nearly) singular
             # along the certificate and d ~ H^-1 grad points along it long before w does
@@ -1197,6 +1256,8 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
                 nF, ok = _direction(pr, wk, delta)
                 if not ok:
                     return NO_CONVERGENCE, it, nls
+                fpg = pg / sc
+                same = True
         accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, _FIRST_TRIALS)
         nls += ls
         if not accepted:
@@ -1206,6 +1267,8 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
             nF, ok = _direction(pr, wk, _damping(kappa, pg, sc))
             if not ok:
                 return NO_CONVERGENCE, it, nls
+            fpg = pg / sc
+            same = True
             accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, 60)
             nls += ls
             if not accepted:
@@ -1215,7 +1278,8 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
         elif alpha < 0.25:
             kappa = min(kappa * 10.0, 1e2)
         wk.Dc[0] = Dc
-        _accept(pr, wk)
+        if _accept(pr, wk):
+            same = False
     return NO_CONVERGENCE, it, nls
 
 
