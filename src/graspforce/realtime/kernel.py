@@ -519,12 +519,14 @@ def _hessian_arrays(A, m, nc, r, nrow, kinds, offs, F, nF, Jb, cases, H, B, mask
     """H[:nF, :nF] = A_F dP A_F^T / 2 (dP block diagonal: the contacts' Jacobians).
 
     B = A_F dP (released contacts: 0, interior ones: A itself), then H's upper triangle,
-    mirrored.  Torque rows are sparse (a joint moves only the contacts on the links after it:
-    14 % of the entries on the paper's power grasp), so every row has the bit mask and the
-    list of the contacts it touches (:func:`_row_contacts`, made on the first call): B of a
-    torque row is formed on those contacts only, and an entry with a torque row sums over
-    the contacts both rows touch.  Entries of two equality rows (dense) are one contiguous
-    dot product.
+    mirrored.  F lists the r equality rows first, in order (F[a] = a for a < r: they are
+    always free).  Torque rows are sparse (a joint moves only the contacts on the links after
+    it: 14 % of the entries on the paper's power grasp), so every row has the bit mask and
+    the list of the contacts it touches (:func:`_row_contacts`, made on the first call): B of
+    a torque row is formed on those contacts only, the equality rows' entries with a torque
+    row are summed over its contacts (:func:`_mixed_column`), and two torque rows' entry over
+    the contacts both touch.  Entries of two equality rows (dense) are contiguous dot
+    products.
     """
     sparse = _row_contacts(A, nc, r, nrow, kinds, offs, mask, con)
     for c in range(nc):  # contact-outer: each Jacobian is read once, into scalars
@@ -539,20 +541,64 @@ def _hessian_arrays(A, m, nc, r, nrow, kinds, offs, F, nF, Jb, cases, H, B, mask
             _times_jacobian4(A, F, nF, o, Jb[c], B, mask, c, sparse)
         else:
             _copy_or_zero(A, F, nF, o, 4, cs == INTERIOR, B, mask, c, sparse)
-    for a in range(nF):
+    if not sparse:
+        for a in range(nF):
+            for bb in range(a, nF):
+                _put(H, a, bb, 0.5 * _dense_dot(A, B, a, F[bb], m))
+        return
+    for a in range(r):
+        for bb in range(a, r):
+            _put(H, a, bb, 0.5 * _dense_dot(A, B, a, bb, m))
+    for bb in range(r, nF):
+        _mixed_column(A, B, r, m, nc, F[bb], bb, kinds, offs, con, H)
+    for a in range(r, nF):
         ra = F[a]
         for bb in range(a, nF):
-            rb = F[bb]  # F lists equality rows first: rb < r only if ra < r too
-            if not sparse or (con[ra, 0] == nc and (rb < r or 2 * con[rb, 0] > nc)):
-                # B[a] is formed on every contact and row rb touches most of them (random
-                # Jacobians: every joint moves every contact): the vectorised dense dot
+            rb = F[bb]
+            if con[ra, 0] == nc and 2 * con[rb, 0] > nc:
+                # B[a] is formed on every contact (random Jacobians: every joint moves every
+                # contact) and row rb touches most of them: the vectorised dense dot
                 v = 0.5 * _dense_dot(A, B, a, rb, m)
-            elif ra >= r and con[ra, 0] < con[rb, 0]:
+            elif (mask[ra] & mask[rb]) == 0:
+                v = 0.0  # two joints on different fingers
+            elif con[ra, 0] < con[rb, 0]:
                 v = 0.5 * _listed_dot(A, B, a, rb, con[ra], mask[rb], kinds, offs)
             else:
                 v = 0.5 * _listed_dot(A, B, a, rb, con[rb], mask[ra], kinds, offs)
-            H[a, bb] = v
-            H[bb, a] = v
+            _put(H, a, bb, v)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _put(H, a, bb, v):
+    """H[a, bb] = H[bb, a] = v."""
+    H[a, bb] = v
+    H[bb, a] = v
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _mixed_column(A, B, r, m, nc, rb, bb, kinds, offs, con, H):
+    """H[a, bb] (and H[bb, a]) = B[a] . A[rb] / 2 for the r equality rows a and the torque row
+    rb = F[bb]: over all columns when rb touches most contacts, else contact by contact over
+    rb's, each of A[rb]'s entries read once for the r rows."""
+    if 2 * con[rb, 0] > nc:
+        for a in range(r):
+            _put(H, a, bb, 0.5 * _dense_dot(A, B, a, rb, m))
+        return
+    for a in range(r):
+        H[a, bb] = 0.0
+    for t in range(1, con[rb, 0] + 1):
+        c = con[rb, t]
+        o = offs[c]
+        a0, a1, a2 = A[rb, o], A[rb, o + 1], A[rb, o + 2]
+        if kinds[c] == 0:
+            for a in range(r):
+                H[a, bb] += B[a, o] * a0 + B[a, o + 1] * a1 + B[a, o + 2] * a2
+        else:
+            a3 = A[rb, o + 3]
+            for a in range(r):
+                H[a, bb] += B[a, o] * a0 + B[a, o + 1] * a1 + B[a, o + 2] * a2 + B[a, o + 3] * a3
+    for a in range(r):
+        _put(H, a, bb, 0.5 * H[a, bb])
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -673,7 +719,9 @@ def _chol_solve(H, n, delta, rhs, out):
 
 @njit(cache=True, _nrt=False, fastmath=_FAST)
 def _chol_factor(H, n, delta):
-    """H + delta I = L L^T in place (L in the lower triangle); False if not PD."""
+    """H + delta I = L L^T in place: L below the diagonal and 1 / L_jj on it (the solves
+    multiply: a division's latency, on their serial chain, tripled their cost); False if not
+    PD."""
     for i in range(n):
         H[i, i] += delta
     for j in range(n):
@@ -682,9 +730,8 @@ def _chol_factor(H, n, delta):
             s -= H[j, kk] * H[j, kk]
         if s <= 0.0:
             return False
-        d = math.sqrt(s)
-        H[j, j] = d
-        inv = 1.0 / d  # one division per column, not per entry
+        inv = 1.0 / math.sqrt(s)
+        H[j, j] = inv
         for i in range(j + 1, n):
             s2 = H[i, j]
             for kk in range(j):
@@ -695,17 +742,18 @@ def _chol_factor(H, n, delta):
 
 @njit(cache=True, _nrt=False, fastmath=_FAST)
 def _chol_resolve(H, n, rhs, out):
-    """Solve with the Cholesky factor already in H's lower triangle."""
+    """Solve with the factor of :func:`_chol_factor` in H: L y = rhs by rows, then L^T out = y
+    by axpys along L's rows (contiguous, where the column dot products were strided)."""
     for i in range(n):
         s = rhs[i]
         for kk in range(i):
             s -= H[i, kk] * out[kk]
-        out[i] = s / H[i, i]
+        out[i] = s * H[i, i]
     for i in range(n - 1, -1, -1):
-        s = out[i]
-        for kk in range(i + 1, n):
-            s -= H[kk, i] * out[kk]
-        out[i] = s / H[i, i]
+        v = out[i] * H[i, i]
+        out[i] = v
+        for kk in range(i):
+            out[kk] -= H[i, kk] * v
 
 
 # ------------------------------------------------------------------ infeasibility certificates
