@@ -852,14 +852,18 @@ def _polish(pr, wk, v):
     the step is dv = u - s (b^T u) / (b^T s) with (H/2) u = -grad, (H/2) s = b on the free
     rows.  It is aimed 50 % beyond the linearised zero so that the contacts land inside
     their polar cones, not on their boundary.  Returns True with an exact certificate in v.
+
+    Each backtracking trial is evaluated in full (projections, Jacobians, A x): the accepted
+    one is the next step's point, so a step costs one evaluation, and the exact test runs
+    only once every projection is zero.
     """
     axt, vsave = wk.axt, wk.vsave
     r, nrow, b = pr.r, pr.nrow, wk.b
     F, H, Hf, dlt, ps, rhs = wk.F, wk.H, wk.Hf, wk.dlt, wk.ps, wk.rhs
+    n2, _ = _pure_cone_norm2(pr, wk, v, True)  # xt, Jbt, casest, axt = A x at v
     for _ in range(_POLISH_IT):
-        if _exact(pr, wk, v):
+        if n2 == 0.0 and _exact(pr, wk, v):
             return True
-        n2, _ = _pure_cone_norm2(pr, wk, v, True)  # xt, Jbt, casest, axt = A x at v
         nF = 0
         for i in range(nrow):
             if i < r or v[i] > 0.0:
@@ -896,8 +900,9 @@ def _polish(pr, wk, v):
                 i = F[a]
                 nv = vsave[i] + step * (dlt[a] - t * ps[a])
                 v[i] = nv if (i < r or nv > 0.0) else 0.0
-            n2t, _ = _pure_cone_norm2(pr, wk, v, False)
+            n2t, _ = _pure_cone_norm2(pr, wk, v, True)
             if n2t < n2:
+                n2 = n2t
                 break
             step *= 0.5
         else:
@@ -1415,14 +1420,24 @@ def _scan_table(tabb, tabn, b, r, n, bb, best):
         bt = 0.0
         for i in range(r):
             bt += b[i] * tabb[e, i]
-        d, se = _scaled_match(bb, bt, tabn[e])
-        du = bb - 2.0 * bt + tabn[e]
+        tt = tabn[e]
+        du = bb - 2.0 * bt + tt
         if du < dnear:
             dnear = du
             near = e
-        if d < 0.5 * best:
-            best = d
-            sbest = se
+        if bt > 0.0 and tt > 0.0:
+            # _scaled_match's d = max(bb - bt^2 / tt, 0) + _PAR_W du < best / 2 tested without
+            # its division (independent divisions, one per entry, were a third of the scan)
+            room = 0.5 * best - _PAR_W * du
+            if room > 0.0 and (bb - room) * tt < bt * bt:
+                d, se = _scaled_match(bb, bt, tt)
+                if d < 0.5 * best:
+                    best = d
+                    sbest = se
+                    pick = e
+        elif du < 0.5 * best:  # no scaling (_scaled_match's d = du, s = 1)
+            best = du
+            sbest = 1.0
             pick = e
     return pick, sbest, near
 
