@@ -1,0 +1,92 @@
+"""The real-time kernel's small compiled pieces against plain references: the Cholesky factor
+that keeps 1 / L_jj on its diagonal, the division-free warm-start table scan, and the chord
+step that reuses the last factor of H.
+
+Each is a speed change that must not change a result: the factor solves what numpy solves,
+the scan picks the entry the rule picks, and a stream with chord steps gives socp's answers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import graspforce as gf
+import graspforce.scenarios as scenarios
+from graspforce.realtime import RealtimeSolver
+from graspforce.realtime import kernel as K
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 13, 40])
+def test_cholesky_solves_what_numpy_solves(n):
+    rng = np.random.default_rng(n)
+    M = rng.normal(size=(n, n))
+    H = np.zeros((n + 3, n + 3))  # the kernel's buffers are larger than the free block
+    H[:n, :n] = M @ M.T + 0.1 * np.eye(n)
+    want_matrix = H[:n, :n] + 1e-3 * np.eye(n)
+    rhs = rng.normal(size=n + 3)
+    out = np.zeros(n + 3)
+    assert K._chol_factor(H, n, 1e-3)
+    K._chol_resolve(H, n, rhs, out)
+    want = np.linalg.solve(want_matrix, rhs[:n])
+    np.testing.assert_allclose(out[:n], want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+    L = np.tril(H[:n, :n], -1) + np.diag(1.0 / np.diag(H[:n, :n]))  # 1/L_jj on the diagonal
+    np.testing.assert_allclose(L @ L.T, want_matrix, rtol=1e-10, atol=1e-12)
+
+
+def test_cholesky_refuses_an_indefinite_matrix():
+    H = np.array([[1.0, 2.0], [2.0, 1.0]])
+    assert not K._chol_factor(H, 2, 0.0)
+
+
+def _scan_reference(tabb, tabn, b, r, n, bb, best):
+    """kernel._scan_table's rule written plainly: an entry is picked when its
+    _scaled_match distance is below half the best so far."""
+    sbest, pick, near, dnear = 1.0, -1, -1, np.inf
+    for e in range(n):
+        bt = float(b[:r] @ tabb[e, :r])
+        d, s = K._scaled_match(bb, bt, tabn[e])
+        du = bb - 2.0 * bt + tabn[e]
+        if du < dnear:
+            dnear, near = du, e
+        if d < 0.5 * best:
+            best, sbest, pick = d, s, e
+    return pick, sbest, near
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_table_scan_picks_what_the_rule_picks(seed):
+    """Random tables with entries opposite to the load (b . b_e <= 0), zero entries and
+    near-multiples of the load, and every starting bound from tight to loose."""
+    rng = np.random.default_rng(seed)
+    r, n = 6, K.N_TABLE
+    tabb = rng.normal(size=(n, 6))
+    tabb[::17] = 0.0
+    b = rng.normal(size=6)
+    tabb[5::23] = b * rng.uniform(0.2, 3.0, size=(len(tabb[5::23]), 1))
+    tabb[7::29] += 1e-3 * b
+    tabn = (tabb[:, :r] ** 2).sum(axis=1)
+    bb = float(b @ b)
+    for best in bb * np.array([1e-6, 0.01, 0.3, 1.0, 4.0, np.inf]):
+        for m in (0, 1, 50, n):
+            got = K._scan_table(tabb, tabn, b, r, m, bb, best)
+            want = _scan_reference(tabb, tabn, b, r, m, bb, best)
+            assert got[0] == want[0] and got[2] == want[2], (best, m)
+            assert got[1] == pytest.approx(want[1], rel=1e-15)
+
+
+def test_chord_steps_keep_socps_answers():
+    """The tripod's sweep ends most loads with a chord step (benchmarks/newton_replica.py
+    counts them; tests/test_newton_replica.py checks the counts are the kernel's): every
+    answer still equals socp's."""
+    sc = scenarios.paper_grasp("tripod", "soft")
+    loads = np.ascontiguousarray(scenarios.loads("tripod")[::4])
+    rt = RealtimeSolver(sc.problem)
+    socp = gf.get_solver(sc.problem, "socp")
+    for g in loads:
+        a, b = rt.solve(g), socp.solve(g)
+        assert a.status == b.status, g
+        if b.found:
+            assert abs(a.objective - b.objective) <= 1e-6 * max(1.0, b.objective), g
+            assert a.check()
+    assert rt.stats["fallback"] == 0
