@@ -90,3 +90,40 @@ def test_chord_steps_keep_socps_answers():
             assert abs(a.objective - b.objective) <= 1e-6 * max(1.0, b.objective), g
             assert a.check()
     assert rt.stats["fallback"] == 0
+
+
+def test_the_iterates_own_x_is_its_rays_cone_projection():
+    """kernel._ray_tests takes |P_K(zeta(w))|^2 for the iterate w as |x(w)|^2 when there is no
+    smoothing target and no minimum normal force: zeta(w) = -A^T w / 2 is then the iterate's
+    z, and every contact's set is its pure cone K.  Checked on solved states of the cylinder's
+    random order against the pure-cone projections (f = 0) of -A^T w / 2."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from newton_replica import KernelView
+
+    from graspforce.realtime.cones import project_contact
+
+    sc = scenarios.paper_grasp("cylinder", "soft")
+    assert not np.any(sc.problem.min_normal)
+    loads = np.random.default_rng(2026).permutation(scenarios.loads("cylinder"))[:40]
+    rt = RealtimeSolver(sc.problem)
+    kv = KernelView(rt)
+    checked = 0
+    for g in np.ascontiguousarray(loads):
+        rt.solve(g)
+        if int(kv.wi(K.WI.STATE)[0]) != 1:
+            continue  # x, z are not the iterate's (e.g. an infeasible load's certificate)
+        w, x = kv.wf(K.WF.W), kv.wf(K.WF.X)[: kv.m]
+        zeta = -0.5 * (kv.A.T @ w)
+        px = np.zeros(kv.m)
+        J = np.zeros((4, 4))
+        th = np.zeros(kv.nc)
+        for c in range(kv.nc):
+            o, s = kv.offs[c], kv.size(c)
+            project_contact(kv.kinds[c], zeta[o : o + s], kv.mu[c], kv.d3[c], 0.0,
+                            px[o : o + s], J, False, th, c)  # fmt: skip
+        np.testing.assert_allclose(px, x, rtol=1e-9, atol=1e-9 * np.abs(x).max())
+        checked += 1
+    assert checked > 20

@@ -774,26 +774,29 @@ def _pure_cone_norm2(pr, wk, v, full):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _bound_level(pr, wk, v, btv, rlo, rhi):
+def _bound_level(pr, wk, v, btv, rlo, rhi, known):
     """How far v's bound on every feasible |x|, btv / (2 |P_K(zeta)|) (zeta = -A^T v / 2),
     reaches: 0 not above rlo, 1 above rlo only, 2 above rhi >= rlo.
 
-    Contact by contact from the stored A^T, stopping as soon as |P_K(zeta)| exceeds
-    btv / (2 rlo): a candidate that fails (every candidate on a feasible load, whose bound
-    cannot exceed its own |x|) usually costs one or two contacts.
+    ``known`` >= 0 is |P_K(zeta)|^2 when the caller has it (the iterate's own x, see
+    :func:`_ray_tests`); otherwise contact by contact from the stored A^T, stopping as soon
+    as |P_K(zeta)| exceeds btv / (2 rlo): a candidate that fails (every candidate on a
+    feasible load, whose bound cannot exceed its own |x|) usually costs one or two contacts.
     """
     if not btv > 0.0:
         return 0
     lim = btv / (2.0 * rlo) if rlo > 0.0 else math.inf
     lim2 = lim * lim
-    acc = 0.0
+    acc = max(known, 0.0)
     xs = wk.xt
-    for c in range(pr.nc):
+    for c in range(pr.nc if known < 0.0 else 0):
         o, s = _zeta_projection(pr, wk, v, c)
         for j in range(o, o + s):
             acc += xs[j] * xs[j]
         if acc > lim2:
             return 0
+    if acc > lim2:
+        return 0
     hi = btv / (2.0 * rhi) if rhi > 0.0 else math.inf
     return 2 if acc <= hi * hi else 1
 
@@ -913,7 +916,7 @@ def _polish(pr, wk, v):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _settle(pr, wk, v, btv, rmax, rspec):
+def _settle(pr, wk, v, btv, rmax, rspec, known=-1.0):
     """A candidate ray v (copied to wk.wt first if it is not) passed a bound test or not.
 
     Above rmax the candidate is polished (:func:`_polish`) and a failure is a miss.  Above
@@ -928,7 +931,7 @@ def _settle(pr, wk, v, btv, rmax, rspec):
     """
     cert, has_cert, spec = wk.cert, wk.has_cert, wk.spec
     rlo = rspec if (spec[0] > 0 and rspec < rmax) else rmax
-    level = _bound_level(pr, wk, v, btv, rlo, rmax)
+    level = _bound_level(pr, wk, v, btv, rlo, rmax, known)
     if level == 0:
         return 0
     if level == 1:
@@ -946,9 +949,14 @@ def _settle(pr, wk, v, btv, rmax, rspec):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _ray_tests(pr, wk, it, rmax, rspec):
+def _ray_tests(pr, wk, it, rmax, rspec, pure):
     """The per-iteration certificate tests on w and on the drifts: 0, _POLISHED (a
-    speculative polish found nothing: H and F were overwritten) or a final status."""
+    speculative polish found nothing: H and F were overwritten) or a final status.
+
+    ``pure``: no smoothing target and no minimum normal force, so zeta(w) = -A^T w / 2 = z
+    and every contact's set is its pure cone: P_K(zeta(w)) is the iterate's own x, and the
+    test on w needs no projection.
+    """
     wold2, wold1, wold = wk.wold2, wk.wold1, wk.wold
     r, nrow, b, w, wt = pr.r, pr.nrow, wk.b, wk.w, wk.wt
     polished = 0
@@ -956,7 +964,12 @@ def _ray_tests(pr, wk, it, rmax, rspec):
         btw = 0.0
         for i in range(nrow):
             btw += b[i] * w[i]
-        code = _settle(pr, wk, w, btw, rmax, rspec)
+        known = -1.0
+        if pure and btw > 0.0:
+            known = 0.0
+            for j in range(pr.m):
+                known += wk.x[j] * wk.x[j]
+        code = _settle(pr, wk, w, btw, rmax, rspec, known)
         if code > 0:
             return code
         polished |= code
@@ -1246,8 +1259,9 @@ def _damping(kappa, pg, sc):
 
 
 @njit(cache=True, _nrt=False)
-def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
-    """The Newton loop from the current iterate; returns (status, iterations, line steps)."""
+def _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info):
+    """The Newton loop from the current iterate; returns (status, iterations, line steps).
+    ``pure``: x0 = 0 and no minimum normal force (see :func:`_ray_tests`)."""
     tols, wt, F, dlt, b = pr.tols, wk.wt, wk.F, wk.dlt, wk.b
     tol = tols[TOL_NEWTON]
     kappa = 1e-4
@@ -1272,7 +1286,7 @@ def _newton(pr, wk, D, bmax, rmax, rspec, maxit, info):
             # certificate: relative tolerances cannot tell such an answer from an infeasible
             # load's near-miss, so the exact socp decides (the CERTIFY_BOUND contract)
             return (UNDECIDED if misses > 0 else OPTIMAL), it, nls
-        code = _ray_tests(pr, wk, it, rmax, rspec)
+        code = _ray_tests(pr, wk, it, rmax, rspec, pure)
         if code == UNDECIDED:
             misses += 1  # no exact certificate yet: the iterates may still give one
         if code == INFEASIBLE or misses >= _MAX_MISSES:
@@ -1587,8 +1601,12 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
             break
     if plain:
         _pick_start(pr, wk)
+    pure = plain
+    for c in range(pr.nc):
+        if pr.f[c] != 0.0:
+            pure = False
     D = _start(pr, wk, scale)
-    status, it, nls = _newton(pr, wk, D, bmax, rmax, rspec, maxit, info)
+    status, it, nls = _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info)
     info[0] = it
     info[3] = nls
     if status != OPTIMAL:
