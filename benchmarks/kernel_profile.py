@@ -33,6 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import add_stream_arguments, paper_stream
+
 ROOT = Path(__file__).resolve().parents[1]
 KERNEL = ROOT / "src" / "graspforce" / "realtime" / "kernel.py"
 
@@ -230,24 +233,16 @@ def report(best_t, rows, codes, rate: float, top: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grasp", choices=("tip", "tripod", "cylinder"), default="cylinder")
-    ap.add_argument("--model", choices=("hard", "soft"), default="soft")
-    ap.add_argument("--order", choices=("sweep", "random"), default="random")
+    add_stream_arguments(ap)
     ap.add_argument("--repeat", type=int, default=3, help="passes; each load's best is kept")
     ap.add_argument("--top", type=int, default=15, help="slowest loads shown")
     args = ap.parse_args()
     if args.repeat < 1 or args.top < 1:
-        ap.error("--repeat and --top must be positive")
-    import graspforce.scenarios as scenarios
-
-    sc = scenarios.paper_grasp(args.grasp, args.model)
-    loads = scenarios.loads(args.grasp)
-    if args.order == "random":
-        loads = np.random.default_rng(2026).permutation(loads)
-    loads = np.ascontiguousarray(loads, dtype=float)
+        ap.error(f"--repeat and --top must be positive, got {args.repeat} and {args.top}")
+    problem, loads = paper_stream(args.grasp, args.model, args.order)
     print("compiling the instrumented kernel (about a minute) ...", flush=True)
     kern = load_profiled_kernel()
-    best_t, rows, codes = profile(kern, sc.problem, loads, args.repeat)
+    best_t, rows, codes = profile(kern, problem, loads, args.repeat)
     rate = cycles_per_us(kern)
     print(f"{args.grasp} {args.model} {args.order}: {len(loads)} loads, best of "
           f"{args.repeat}; cycle counter {rate:.0f} per us\n")  # fmt: skip

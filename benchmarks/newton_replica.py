@@ -23,15 +23,19 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-import graspforce.scenarios as scenarios
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 from graspforce.realtime import solver as S
 from graspforce.realtime.cones import BOUNDARY, INTERIOR, RELEASED, project_contact
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import add_stream_arguments, paper_stream
 
 _CASE = {BOUNDARY: "B", INTERIOR: "I", RELEASED: "R"}
 
@@ -301,18 +305,13 @@ def replay(problem, loads) -> list[dict]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--grasp", choices=("tip", "tripod", "cylinder"), default="cylinder")
-    ap.add_argument("--model", choices=("hard", "soft"), default="soft")
-    ap.add_argument("--order", choices=("sweep", "random"), default="random")
+    add_stream_arguments(ap)
     ap.add_argument("--trace", type=int, default=0, help="print the N slowest loads' steps")
     args = ap.parse_args()
     if args.trace < 0:
         ap.error(f"--trace must be a number of loads >= 0, got {args.trace}")
-    sc = scenarios.paper_grasp(args.grasp, args.model)
-    loads = scenarios.loads(args.grasp)
-    if args.order == "random":
-        loads = np.random.default_rng(2026).permutation(loads)
-    rows = [r for r in replay(sc.problem, loads) if "it" in r]
+    problem, loads = paper_stream(args.grasp, args.model, args.order)
+    rows = [r for r in replay(problem, loads) if "it" in r]
     its = np.array([r["it"] for r in rows])
     trials = np.array([r["trials"] for r in rows])
     bad = sum(r["it"] != r["kernel_it"] or r["trials"] != r["kernel_trials"] for r in rows)
