@@ -720,8 +720,8 @@ def _chol_solve(H, n, delta, rhs, out):
 @njit(cache=True, _nrt=False, fastmath=_FAST)
 def _chol_factor(H, n, delta):
     """H + delta I = L L^T in place: L below the diagonal and 1 / L_jj on it (the solves
-    multiply: a division's latency, on their serial chain, tripled their cost); False if not
-    PD."""
+    multiply: a division's latency on their serial chain had more than doubled their cost);
+    False if not PD."""
     for i in range(n):
         H[i, i] += delta
     for j in range(n):
