@@ -85,8 +85,8 @@ ANCHORS = [
         "        t1 = _tsc(); info[8] += t1 - t0; t0 = t1\n",
     ),
     (
-        "            fpg = pg / sc\n            same = True\n        if it >= 4:\n",
-        "            fpg = pg / sc\n            same = True\n        else:\n"
+        "            fpg = pg / sc\n        if it >= 4:\n",
+        "            fpg = pg / sc\n        else:\n"
         "            info[22] += 1\n"
         "        t1 = _tsc(); info[9] += t1 - t0; t0 = t1; info[20] += nF\n        if it >= 4:\n",
     ),
@@ -108,8 +108,9 @@ ANCHORS = [
         "        if alpha == 1.0:\n            kappa = max(kappa * 0.1, 1e-8)\n",
     ),
     (
-        "        if _accept(pr, wk):\n            same = False\n",
-        "        if _accept(pr, wk):\n            same = False\n"
+        "        if _accept(pr, wk):\n"
+        "            fpg = math.inf  # a contact changed case since the factor was formed\n",
+        "        if _accept(pr, wk):\n            fpg = math.inf\n"
         "        t1 = _tsc(); info[13] += t1 - t0; t0 = t1\n",
     ),
     (

@@ -122,10 +122,15 @@ def hessian(kv: KernelView, F: list[int], p: Point) -> np.ndarray:
     return 0.5 * B @ AF.T
 
 
+def free_rows(kv: KernelView, p: Point) -> list[int]:
+    """kernel._is_free over the rows: equality rows, torque rows with nu > 0 or violated."""
+    return [i for i in range(kv.nrow) if i < kv.r or p.w[i] > 0.0 or p.grad[i] > 0.0]
+
+
 def direction(kv: KernelView, p: Point, delta: float) -> tuple[list[int], np.ndarray, np.ndarray]:
     """kernel._direction: free rows, (H + delta I) d = grad_F, dropping rows at nu = 0 that the
     step would push negative; also returns the matrix H_FF + delta I solved with (the chord's)."""
-    F = [i for i in range(kv.nrow) if i < kv.r or p.w[i] > 0.0 or p.grad[i] > 0.0]
+    F = free_rows(kv, p)
     H = hessian(kv, F, p)
     while True:
         d = delta
@@ -147,8 +152,7 @@ def direction(kv: KernelView, p: Point, delta: float) -> tuple[list[int], np.nda
 def chord(kv: KernelView, p: Point, F: list[int], Hd: np.ndarray) -> np.ndarray | None:
     """kernel._chord: the step from the earlier factor Hd of H_FF + delta I, or None when the
     free rows are no longer F or the step would push a multiplier at 0 below."""
-    free = [i for i in range(kv.nrow) if i < kv.r or p.w[i] > 0.0 or p.grad[i] > 0.0]
-    if free != F:
+    if free_rows(kv, p) != F:
         return None
     dl = np.linalg.solve(Hd, p.grad[F])
     if any(i >= kv.r and p.w[i] <= 0.0 and dl[a] < 0.0 for a, i in enumerate(F)):
@@ -223,7 +227,7 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
     bmax = float(np.abs(b).max())
     p = evaluate(kv, b, w0.copy(), th)
     kappa, it, trials, trace = 1e-4, 0, 0, []
-    fpg, same, F, Hd = math.inf, False, [], None  # the factor's relative gradient (kernel)
+    fpg, F, Hd = math.inf, [], None  # the factor's relative gradient (kernel._newton's fpg)
     while it < maxit:
         sc = max(bmax, float(np.abs(p.x).max()), 1e-300)
         pg = projected_gradient(kv, p)
@@ -233,11 +237,11 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
             return it, trials, trace
         it += 1
         dl = None
-        if same and K._CHORD * fpg * (pg / sc) <= kv.tol:
+        if K._CHORD * fpg * (pg / sc) <= kv.tol:
             dl = chord(kv, p, F, Hd)
         if dl is None:
             F, dl, Hd = direction(kv, p, K._damping(kappa, pg, sc))
-            fpg, same = pg / sc, True
+            fpg = pg / sc
         else:
             trace[-1].chord = True
         near = pg <= 1e-5 * sc
@@ -245,7 +249,7 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
         if t is None:  # the Levenberg-Marquardt retry
             kappa = min(kappa * 1e3, 1e2)
             F, dl, Hd = direction(kv, p, K._damping(kappa, pg, sc))
-            fpg, same = pg / sc, True
+            fpg = pg / sc
             t, step, ls2, alpha = line_search(kv, b, p, F, dl, th, pg, near, 60)
             ls += ls2
         trials += ls
@@ -256,7 +260,8 @@ def newton(kv, g, w0, th, maxit=60) -> tuple[int, int, list[Step]]:
             kappa = max(kappa * 0.1, 1e-8)
         elif step < 0.25:
             kappa = min(kappa * 10.0, 1e2)
-        same = same and np.array_equal(t.cases, p.cases)
+        if not np.array_equal(t.cases, p.cases):
+            fpg = math.inf
         p = t
     return -1, trials, trace
 

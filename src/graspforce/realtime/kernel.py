@@ -787,16 +787,19 @@ def _bound_level(pr, wk, v, btv, rlo, rhi, known):
         return 0
     lim = btv / (2.0 * rlo) if rlo > 0.0 else math.inf
     lim2 = lim * lim
-    acc = max(known, 0.0)
-    xs = wk.xt
-    for c in range(pr.nc if known < 0.0 else 0):
-        o, s = _zeta_projection(pr, wk, v, c)
-        for j in range(o, o + s):
-            acc += xs[j] * xs[j]
+    if known >= 0.0:
+        acc = known
         if acc > lim2:
             return 0
-    if acc > lim2:
-        return 0
+    else:
+        acc = 0.0
+        xs = wk.xt
+        for c in range(pr.nc):
+            o, s = _zeta_projection(pr, wk, v, c)
+            for j in range(o, o + s):
+                acc += xs[j] * xs[j]
+            if acc > lim2:
+                return 0
     hi = btv / (2.0 * rhi) if rhi > 0.0 else math.inf
     return 2 if acc <= hi * hi else 1
 
@@ -1008,6 +1011,13 @@ def _ray_tests(pr, wk, it, rmax, rspec, pure):
 
 
 @njit(cache=True, _nrt=False, inline="always")
+def _is_free(i, r, w, grad):
+    """Row i is free in the Newton step: an equality row, a torque row with nu > 0, or one
+    whose constraint is violated (grad > 0)."""
+    return i < r or w[i] > 0.0 or grad[i] > 0.0
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def _direction(pr, wk, delta):
     """Free rows F and the Newton direction dlt on them; returns (nF, ok).
 
@@ -1018,7 +1028,7 @@ def _direction(pr, wk, delta):
     r, nrow, w, grad, F, H, Hf = pr.r, pr.nrow, wk.w, wk.grad, wk.F, wk.H, wk.Hf
     nF = 0
     for i in range(nrow):
-        if i < r or w[i] > 0.0 or grad[i] > 0.0:
+        if _is_free(i, r, w, grad):
             F[nF] = i
             nF += 1
     _hessian(pr, wk, F, nF, wk.Jb, wk.cases, Hf)
@@ -1071,7 +1081,7 @@ def _chord(pr, wk, nF):
     a = 0
     for i in range(nrow):
         listed = a < nF and F[a] == i
-        if i < r or w[i] > 0.0 or grad[i] > 0.0:
+        if _is_free(i, r, w, grad):
             if not listed:
                 return False
             a += 1
@@ -1269,10 +1279,9 @@ def _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info):
     nls = 0
     misses = 0
     nF = 0
-    # the relative projected gradient at the iterate whose factor of H_FF wk.H holds (inf:
-    # none), and whether every contact's case is still the one at that iterate (_chord)
+    # the relative projected gradient at the iterate whose factor of H_FF wk.H holds; inf
+    # when none may serve a chord step (none yet, a polish used H, or a case changed since)
     fpg = math.inf
-    same = False
     while it < maxit:
         x = wk.x
         xmax = 0.0
@@ -1295,12 +1304,11 @@ def _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info):
             fpg = math.inf  # a polish used H and F
         it += 1
         delta = _damping(kappa, pg, sc)
-        if not (same and _CHORD * fpg * (pg / sc) <= tol and _chord(pr, wk, nF)):
+        if not (_CHORD * fpg * (pg / sc) <= tol and _chord(pr, wk, nF)):
             nF, ok = _direction(pr, wk, delta)
             if not ok:
                 return NO_CONVERGENCE, it, nls
             fpg = pg / sc
-            same = True
         if it >= 4:
             # the Newton direction as a dual ray: on an infeasible load H is (nearly) singular
             # along the certificate and d ~ H^-1 grad points along it long before w does
@@ -1324,7 +1332,6 @@ def _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info):
                 if not ok:
                     return NO_CONVERGENCE, it, nls
                 fpg = pg / sc
-                same = True
         accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, _FIRST_TRIALS)
         nls += ls
         if not accepted:
@@ -1335,7 +1342,6 @@ def _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info):
             if not ok:
                 return NO_CONVERGENCE, it, nls
             fpg = pg / sc
-            same = True
             accepted, alpha, D, Dc, ls = _line_search(pr, wk, nF, D, pg, sc, 60)
             nls += ls
             if not accepted:
@@ -1346,7 +1352,7 @@ def _newton(pr, wk, D, bmax, rmax, rspec, pure, maxit, info):
             kappa = min(kappa * 10.0, 1e2)
         wk.Dc[0] = Dc
         if _accept(pr, wk):
-            same = False
+            fpg = math.inf  # a contact changed case since the factor was formed
     return NO_CONVERGENCE, it, nls
 
 
