@@ -67,3 +67,18 @@ ARM = """
   </worldbody>
 </mujoco>
 """
+
+
+def pinch_with_pair(tmp_path: Path) -> str:
+    """The pinch with a hand geom ("fence", on the base) pressing into the left pad through an
+    explicit <pair>: a hand-hand contact that pushes the pad away from the box when it acts."""
+    fence = (
+        '<geom name="fence" type="box" pos="-0.0232 0.012 0" size="0.0025 0.005 0.005" '
+        'contype="0" conaffinity="0"/>\n'
+    )
+    xml = PINCH.format(mu=0.5, mut=0.002, condim=3, mass=0.2)
+    xml = xml.replace('<body name="left"', fence + '<body name="left"', 1)
+    xml = xml.replace("</worldbody>", '</worldbody><contact><pair geom1="lpad" geom2="fence"/></contact>')
+    path = tmp_path / "pinch_pair.xml"
+    path.write_text(xml)
+    return str(path)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
-from _mj_models import pinch
+from _mj_models import pinch, pinch_with_pair
 from graspforce.cli import main
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
@@ -156,3 +156,20 @@ def test_model_geometry_and_a_bare_mjmodel(tmp_path):
     res = gf.verify(bare, gf.solve(bare.problem, bare.weight), hold_factor=False, **FAST)
     assert res.held and res.settings["geometry"] == "model"
     assert gf.verify(sc, sol, hold_factor=False, **FAST).settings["geometry"] == "pads"
+
+
+def test_hand_hand_pairs_do_not_act_unless_asked(tmp_path):
+    """An explicit <pair> between two hand geoms bypasses MuJoCo's contype filter: left in,
+    it pushes the left pad off the box (the plan slips); the check leaves it out by default."""
+    hand = load_hand(pinch_with_pair(tmp_path))
+    sc = grasp_at(hand, [0.02, 0.02], "box")
+    sol = gf.solve(sc.problem, sc.weight)
+    res = gf.verify(sc, sol, hold_factor=False, **FAST)
+    assert res.held, res.summary()
+    for c in res.contacts:
+        np.testing.assert_allclose(c.simulated, c.prescribed, rtol=1e-3, atol=1e-6)
+    kept = gf.verify(sc, sol, hold_factor=False, model_pairs=True, **FAST)
+    assert not kept.held, kept.summary()
+    bare = grasp_at(load_hand(hand.model), [0.02, 0.02], "box")  # compiled: pairs stay
+    with pytest.raises(InputError, match="explicit <pair>"):
+        gf.verify(bare, gf.solve(bare.problem, bare.weight), hold_factor=False, **FAST)

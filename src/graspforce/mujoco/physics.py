@@ -34,7 +34,9 @@ Set-up (every run):
   the planned μ (not μ/η), the hand's (pads') geom parameters win (priority). Creep is
   suppressed with MuJoCo's no-slip solver (``noslip_iterations``, default 50) on top of the
   Newton solver; contacts are stiff (``solref = (2 dt, 1)``, ``solimp = (0.99, 0.999, 1 mm)``).
-  Only hand–object contacts exist (hand–hand and everything else disabled).
+  Only hand–object contacts exist (hand–hand and everything else disabled): the scene is
+  edited on the model's MjSpec and compiled, and the model's explicit ``<pair>`` contacts
+  are left out unless ``model_pairs=True``.
 
 "Held": after ``settle`` s (default 0.05 s, the contacts take up their load), the object's
 centre moves less than ``max_drift_mm`` (default 2 mm) and turns less than
@@ -155,7 +157,12 @@ class _Sim:
 
 
 # -- building the simulation ------------------------------------------------------------
+# The scene is edited on an MjSpec and compiled afterwards, never by writing into a compiled
+# model's arrays: a compiled model also holds derived data (MuJoCo 4 keeps per-body collision
+# masks, body_contype/body_conaffinity, computed from the geoms' at compile time), which a
+# write into geom_contype leaves stale: then no hand-object contact is ever made.
 def _settings(m, opts):
+    """The run-time options of the check (MuJoCo reads ``m.opt`` at every step)."""
     mj = mujoco()
     m.opt.timestep = opts["timestep"]
     m.opt.cone = mj.mjtCone.mjCONE_ELLIPTIC
@@ -170,46 +177,112 @@ def _settings(m, opts):
         | mj.mjtDisableBit.mjDSBL_ACTUATION
         | mj.mjtDisableBit.mjDSBL_LIMIT
     )
-    m.geom_solref[:] = (2 * opts["timestep"], 1.0)
-    m.geom_solimp[:] = (0.99, 0.999, 0.001, 0.5, 2.0)
-    m.geom_margin[:] = 0.0
-    m.geom_gap[:] = 0.0
 
 
 def _friction(c) -> np.ndarray:
     return np.array([c.mu, c.torsion if c.model == "soft" else 0.0, 1e-4])
 
 
-def _collisions(m, hand_geoms, obj_bodies, contacts, pushers):
-    """Only hand-object contacts; the pushing geoms carry the planned friction (priority)."""
+def _geom_roles(m, hand_geoms, obj_bodies) -> np.ndarray:
+    """Per compiled geom: 1 touches the object (a hand geom), 2 the object's, 0 neither."""
+    role = np.zeros(m.ngeom, dtype=int)
+    for g in range(m.ngeom):
+        if int(m.geom_bodyid[g]) in obj_bodies:
+            role[g] = 2
+        elif g in hand_geoms:
+            role[g] = 1
+    return role
+
+
+def _contact_parameters(m, role, contacts, pushers, opts):
+    """Per compiled geom the collision parameters of the check: (contype, conaffinity,
+    priority, friction, condim) by role, and the stiff contact (solref, solimp) of the module
+    docstring. Only hand-object contacts exist (bits 2/0 against 0/2); the pushing geoms
+    carry the planned friction and win (priority)."""
     by_body = {}
     for c, b in zip(contacts, pushers):
         if b not in by_body or c.mu < by_body[b].mu:
             by_body[b] = c
     fallback = min(contacts, key=lambda c: c.mu)
+    solref = (2 * opts["timestep"], 1.0)
+    solimp = (0.99, 0.999, 0.001, 0.5, 2.0)
     for g in range(m.ngeom):
-        b = int(m.geom_bodyid[g])
-        if b in obj_bodies:
-            m.geom_contype[g], m.geom_conaffinity[g] = 0, 2
-            m.geom_priority[g] = 0
-        elif g in hand_geoms:
-            c = by_body.get(b, fallback)
-            m.geom_contype[g], m.geom_conaffinity[g] = 2, 0
-            m.geom_priority[g] = 5
-            m.geom_friction[g] = _friction(c)
-            m.geom_condim[g] = 4 if c.model == "soft" else 3
-        else:
-            m.geom_contype[g], m.geom_conaffinity[g] = 0, 0
+        bits, priority, friction, condim = (0, 0), 0, None, None
+        if role[g] == 2:
+            bits = (0, 2)
+        elif role[g] == 1:
+            c = by_body.get(int(m.geom_bodyid[g]), fallback)
+            bits, priority = (2, 0), 5
+            friction, condim = _friction(c), 4 if c.model == "soft" else 3
+        yield g, bits, priority, friction, condim, solref, solimp
 
 
-def _with_pads(spec, sc, radius: float):
-    """Compile ``spec`` with one sphere pad per planned contact on its hand body: centre
-    ``p - ρ n`` so that it touches the object at the planned point with the planned normal."""
+def _compile_scene(spec, hand_geoms, obj_bodies, contacts, pushers, opts, model_pairs=False):
+    """The check's model compiled from ``spec`` (edited in place): geoms by role
+    (:func:`_contact_parameters`), no margins, and the model's explicit ``<pair>`` contacts
+    left out unless ``model_pairs`` (they bypass the contype filter: a Shadow hand's
+    finger-finger pairs would act in a hand-object check). ``hand_geoms`` holds compiled
+    geom ids of the first compile of ``spec``."""
+    m0 = spec.compile()
+    role = _geom_roles(m0, hand_geoms, obj_bodies)
+    by_id = {int(g.id): g for g in spec.geoms}
+    for g, bits, priority, friction, condim, solref, solimp in _contact_parameters(
+        m0, role, contacts, pushers, opts
+    ):
+        el = by_id[g]
+        el.contype, el.conaffinity = bits
+        el.priority = priority
+        if friction is not None:
+            el.friction, el.condim = friction, condim
+        el.solref, el.solimp = solref, solimp
+        el.margin = el.gap = 0.0
+    if not model_pairs:
+        for pair in list(spec.pairs):
+            spec.delete(pair)
+    m = spec.compile()
+    _settings(m, opts)
+    return m
+
+
+def _edit_compiled(m, hand_geoms, obj_bodies, contacts, pushers, opts, model_pairs=False):
+    """The same scene for a hand given as a bare MjModel (no MJCF to edit): the geom
+    arrays are written and the per-body masks MuJoCo derives from them recomputed."""
+    if m.npair and not model_pairs:
+        raise InputError(
+            f"the model has {m.npair} explicit <pair> contacts, which a compiled MjModel "
+            "cannot leave out of the check: load the hand from its MJCF file or text"
+        )
+    role = _geom_roles(m, hand_geoms, obj_bodies)
+    for g, bits, priority, friction, condim, solref, solimp in _contact_parameters(
+        m, role, contacts, pushers, opts
+    ):
+        m.geom_contype[g], m.geom_conaffinity[g] = bits
+        m.geom_priority[g] = priority
+        if friction is not None:
+            m.geom_friction[g], m.geom_condim[g] = friction, condim
+        m.geom_solref[g], m.geom_solimp[g] = solref, solimp
+    m.geom_margin[:] = 0.0
+    m.geom_gap[:] = 0.0
+    if hasattr(m, "body_contype"):  # MuJoCo >= 3.x keeps the OR of its geoms' bits per body
+        m.body_contype[:] = 0
+        m.body_conaffinity[:] = 0
+        for g in range(m.ngeom):
+            b = int(m.geom_bodyid[g])
+            m.body_contype[b] |= m.geom_contype[g]
+            m.body_conaffinity[b] |= m.geom_conaffinity[g]
+    _settings(m, opts)
+    return m
+
+
+def _add_pads(spec, sc, radius: float) -> list[str]:
+    """One sphere pad per planned contact on its hand body of ``spec``: centre ``p - ρ n``
+    so that it touches the object at the planned point with the planned normal; returns the
+    pads' geom names."""
     mj = mujoco()
     m0 = sc.hand.model
+    d0 = sc.hand.data(sc.q, qpos0=sc.qpos)
     names = []
     for i, (b, lp, c) in enumerate(zip(sc.contact_bodies, sc.contact_local, sc.contacts)):
-        d0 = sc.hand.data(sc.q, qpos0=sc.qpos)
         rot = np.asarray(d0.xmat[b]).reshape(3, 3)
         body = spec.body(m0.body(b).name)
         if body is None:
@@ -221,30 +294,51 @@ def _with_pads(spec, sc, radius: float):
         g.pos = lp - radius * (rot.T @ c.normal)
         g.density = 0.0
         names.append(g.name)
-    m = spec.compile()
-    return m, {mj.mj_name2id(m, mj.mjtObj.mjOBJ_GEOM, n) for n in names}
+    return names
 
 
-def _hand_sim(sc, jac, opts, spec=None) -> _Sim:
-    """From a MujocoScenario: its model (plus contact pads when ``spec`` is given, a fresh
-    ``MjSpec`` of the same model), its joint-space Jacobian ``jac``."""
+def _hand_model(sc, opts, spec, geometry: str, model_pairs: bool):
+    """The check's model of a MujocoScenario: from ``spec`` (a fresh MjSpec of the hand's
+    model) when there is one, with pads when ``geometry == "pads"``; else the compiled
+    model edited (``"model"`` geometry only). Returns (model, geometry used)."""
+    mj = mujoco()
+    hand = sc.hand
+    obj_bodies = _subtree(hand.model, sc.object_body)
+    args = (obj_bodies, sc.contacts, sc.contact_bodies, opts, model_pairs)
+    if spec is None:
+        m = copy.deepcopy(hand.model)
+        hand_geoms = {g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in hand.bodies}
+        return _edit_compiled(m, hand_geoms, *args), "model"
+    if geometry == "pads":
+        names = _add_pads(spec, sc, opts["pad_radius"])
+        m0 = spec.compile()
+        hand_geoms = {mj.mj_name2id(m0, mj.mjtObj.mjOBJ_GEOM, n) for n in names}
+    else:
+        m0 = hand.model
+        hand_geoms = {g for g in range(m0.ngeom) if int(m0.geom_bodyid[g]) in hand.bodies}
+    return _compile_scene(spec, hand_geoms, *args), geometry
+
+
+def _hand_sim(sc, jac, opts, spec=None, geometry="pads", model_pairs=False) -> _Sim:
+    """From a MujocoScenario: its model as :func:`_hand_model` builds it, its joint-space
+    Jacobian ``jac``."""
     mj = mujoco()
     hand = sc.hand
     obj = sc.object_body
-    if spec is not None:
-        m, hand_geoms = _with_pads(spec, sc, opts["pad_radius"])
-    else:
-        m = copy.deepcopy(hand.model)
-        hand_geoms = {g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in hand.bodies}
+    m0 = hand.model
     if not any(
-        m.jnt_bodyid[j] == obj and m.jnt_type[j] == mj.mjtJoint.mjJNT_FREE for j in range(m.njnt)
+        m0.jnt_bodyid[j] == obj and m0.jnt_type[j] == mj.mjtJoint.mjJNT_FREE
+        for j in range(m0.njnt)
     ):
         raise InputError(f"verify needs the object {sc.object_name!r} to have a free joint")
-    _settings(m, opts)
+    m, used = _hand_model(sc, opts, spec, geometry, model_pairs)
+    # Armature and damping are read at every step (the mass matrix, the passive forces), so
+    # they are set on the compiled model: at compile time they would also enter MuJoCo's
+    # constraint regularisation (dof_invweight0), which would then stand for the added
+    # inertia instead of the model's links and soften the contacts differently.
     arm = _armature(jac, [c.model for c in sc.contacts], sc.mass, opts)
     m.dof_armature[hand.dof_adr] = np.maximum(m.dof_armature[hand.dof_adr], arm)
     m.dof_damping[hand.dof_adr] = np.maximum(m.dof_damping[hand.dof_adr], arm * opts["damping"])
-    _collisions(m, hand_geoms, _subtree(m, obj), sc.contacts, sc.contact_bodies)
     return _Sim(
         model=m,
         qpos=sc.qpos.copy(),
@@ -257,7 +351,7 @@ def _hand_sim(sc, jac, opts, spec=None) -> _Sim:
         mode="hand",
         hold_q=hand.qpos_adr,
         servo_gain=opts["servo_stiffness"] + arm * (2 * np.pi * opts["servo_hz"]) ** 2,
-        geometry="pads" if spec is not None else "model",
+        geometry=used,
     )
 
 
@@ -287,7 +381,7 @@ def _spec_of(hand):
     return None
 
 
-def _paper_sim(sc, opts, pads_geometry: bool) -> _Sim:
+def _paper_sim(sc, opts, geometry: str) -> _Sim:
     """A graspforce human-hand scenario, exported to MJCF on the fly."""
     mj = mujoco()
     from .contacts import grasp_at
@@ -295,10 +389,9 @@ def _paper_sim(sc, opts, pads_geometry: bool) -> _Sim:
     from .mjcf import to_mjcf
 
     xml = to_mjcf(sc)
-    hand = load_hand(mj.MjModel.from_xml_string(xml))
+    hand = load_hand(mj.MjModel.from_xml_string(xml), xml=xml)
     msc = grasp_at(hand, sc.q, "object", contacts="sites", keyframe="grasp", mu=sc.mu)
-    spec = mj.MjSpec.from_string(xml) if pads_geometry else None
-    return _hand_sim(msc, np.asarray(sc.problem.jacobian), opts, spec)
+    return _hand_sim(msc, np.asarray(sc.problem.jacobian), opts, _spec_of(hand), geometry)
 
 
 def _v(x) -> str:
@@ -342,13 +435,13 @@ def _pad_sim(problem: ForceProblem, wrench, mass, opts) -> _Sim:
         mass = max(0.01, float(np.linalg.norm(wrench[:3])) / 9.81)
     if not (np.isfinite(mass) and mass > 0):
         raise InputError(f"mass must be finite and > 0 [kg], got {mass!r}")
-    m = mj.MjModel.from_xml_string(_pad_xml(problem, float(mass), opts["pad_radius"]))
-    _settings(m, opts)
+    spec = mj.MjSpec.from_string(_pad_xml(problem, float(mass), opts["pad_radius"]))
+    m0 = spec.compile()
     nc = len(problem.grasp.contacts)
-    pad_bodies = [mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, f"pad_{i}") for i in range(1, nc + 1)]
-    obj = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, "object")
-    pad_geoms = {g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in set(pad_bodies)}
-    _collisions(m, pad_geoms, {obj}, problem.grasp.contacts, pad_bodies)
+    pad_bodies = [mj.mj_name2id(m0, mj.mjtObj.mjOBJ_BODY, f"pad_{i}") for i in range(1, nc + 1)]
+    obj = mj.mj_name2id(m0, mj.mjtObj.mjOBJ_BODY, "object")
+    pad_geoms = {g for g in range(m0.ngeom) if int(m0.geom_bodyid[g]) in set(pad_bodies)}
+    m = _compile_scene(spec, pad_geoms, {obj}, problem.grasp.contacts, pad_bodies, opts)
     normal = problem.normal_index
     return _Sim(
         model=m,
@@ -492,7 +585,7 @@ def _scaled(problem: ForceProblem, lam_star, wrench, k: float) -> np.ndarray:
     return lam_p + k * (lam_star - lam_p)
 
 
-def _source(obj, solution, pads, mass, opts, geometry):
+def _source(obj, solution, pads, mass, opts, geometry, model_pairs=False):
     """(problem, simulation) for a scenario or a problem (module docstring)."""
     from graspforce.hand.human import HumanHand
 
@@ -508,12 +601,11 @@ def _source(obj, solution, pads, mass, opts, geometry):
         )
     if pads:
         return problem, _pad_sim(problem, solution.wrench, mass, opts)
-    own = geometry == "pads"
     if isinstance(obj, MujocoScenario):
-        spec = _spec_of(obj.hand) if own else None
-        return problem, _hand_sim(obj, obj.joint_jacobian, opts, spec)
+        spec = _spec_of(obj.hand)
+        return problem, _hand_sim(obj, obj.joint_jacobian, opts, spec, geometry, model_pairs)
     if isinstance(getattr(obj, "hand", None), HumanHand):
-        return problem, _paper_sim(obj, opts, own)
+        return problem, _paper_sim(obj, opts, geometry)
     return problem, _pad_sim(problem, solution.wrench, mass, opts)
 
 
@@ -541,6 +633,7 @@ def verify(
     pads: bool = False,
     geometry: str = "pads",
     mass: float | None = None,
+    model_pairs: bool = False,
     max_factor: float = 8.0,
     hold_tolerance: float = 0.01,
     **settings,
@@ -561,6 +654,8 @@ def verify(
             hand given as a bare ``MjModel`` (no MJCF file or text to add pads to) always
             uses ``"model"``; ``settings["geometry"]`` of the result says which was used.
         mass: object mass [kg] for pads (default |f| / 9.81).
+        model_pairs: keep the model's explicit ``<pair>`` contacts (default: left out, so
+            that only hand-object contacts act, finger-finger pairs included).
         max_factor, hold_tolerance: the hold-factor search range and precision.
         settings: overrides of :data:`DEFAULTS` (duration, settle, timestep, max_drift_mm,
             max_rotation_deg, noslip_iterations, pad_radius).
@@ -578,7 +673,9 @@ def verify(
     if geometry not in ("pads", "model"):
         raise InputError(f"geometry must be 'pads' or 'model', got {geometry!r}")
     _check_solution(solution)
-    problem, sim = _source(problem_or_scenario, solution, pads, mass, opts, geometry)
+    problem, sim = _source(
+        problem_or_scenario, solution, pads, mass, opts, geometry, bool(model_pairs)
+    )
     _check(problem, solution)
     sim.center_local = _center_local(sim)
     wrench = np.asarray(solution.wrench, dtype=float)
