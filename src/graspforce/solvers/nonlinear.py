@@ -65,8 +65,9 @@ If no answer is certified, it is SLSQP's own, with status "optimal" only when a 
 requested eps converged and the point passes the exact-constraint check (it is then optimal
 for the smoothed problem).  Otherwise a phase-1 NLP, min t s.t. every constraint violated by
 at most t (convex, always feasible), decides: a converged phase 1 with t* > 1e-7 s is
-reported "infeasible"; else the status is "max_iterations" (SLSQP's iteration limit) or
-"numerical_error".  ``info`` carries SLSQP's exit status and message, its iteration count
+reported "infeasible"; a phase 1 that stops short is no verdict, and the conic form's
+Farkas ray decides (solvers/farkas.py: "infeasible" only when the ray holds); else the status
+is "max_iterations" (SLSQP's iteration limit) or "numerical_error".  ``info`` carries SLSQP's exit status and message, its iteration count
 (all runs), the restarts, and whether (and at which threshold) the polish certified it.
 """
 
@@ -343,6 +344,14 @@ class NonlinearSolver(MethodSolver):
                     f"(least scaled violation {t:.3g})"
                 )
                 return self._infeasible(g, total, info)
+            if not converged:
+                # SLSQP's phase 1 stopped short (its line search, not the problem): the
+                # verdict is the conic form's Farkas ray, which proves infeasibility alone
+                verdict, cert = self._farkas(g)
+                if cert is not None and cert.holds:
+                    info["reason"] = "phase 1 did not converge; the conic form is infeasible"
+                    info["certificate"] = "Farkas ray of the conic form (Clarabel)"
+                    return None, "infeasible", total, info, cert
             status = "max_iterations" if res.status == 9 else "numerical_error"
         lam = s * (lam0 + self._N @ gamma)
         if not np.all(np.isfinite(lam)):
