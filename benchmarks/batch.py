@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 import graspforce as gf
-from graspforce.contact import fibonacci_sphere
+from graspforce.core.contact import fibonacci_sphere
 from graspforce.realtime.batch_pack import pack
 from graspforce.realtime.batch_setup import _SMALL, _setup, solve_chunk
 from graspforce.realtime.solver import kernel_tolerances

@@ -29,7 +29,7 @@ from _common import random_grasp
 from scipy import sparse
 
 import graspforce as gf
-from graspforce import kkt
+from graspforce.core import _kkt as kkt
 
 
 # ----------------------------------------------------------- the previous implementation

@@ -10,7 +10,7 @@ included):
 - ``realtime``: the semismooth Newton kernel, warm-started from the previous held-out load;
 - ``learned predict``: ``LearnedSolver.solve(g, polish=False)`` (MLP forward pass + the
   dual's output layer), trained on N loads sampled uniformly in the ball of the sweep's
-  force range about the weight (``graspforce.learned.sample_loads``), labelled by the exact
+  force range about the weight (``graspforce.solvers.learned.sample_loads``), labelled by the exact
   solver; ``learned polish``: the same prediction as the Newton's starting point;
 - ``rnn``: the dual projection network integrated to its convergence event (fewer loads:
   it is slow).
@@ -30,7 +30,7 @@ import time
 import numpy as np
 
 import graspforce as gf
-from graspforce.learned import sample_loads
+from graspforce.solvers.learned import sample_loads
 from graspforce.threads import limit_blas_threads
 
 

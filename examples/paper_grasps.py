@@ -6,7 +6,7 @@ Run:  python examples/paper_grasps.py   (writes cylinder.png in the current dire
 import numpy as np
 
 import graspforce as gf
-from graspforce.compare import compare
+from graspforce.solvers.compare import compare
 from graspforce.viz import draw_scenario
 
 for name in ("tip", "tripod", "cylinder"):

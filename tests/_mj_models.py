@@ -78,7 +78,8 @@ def pinch_with_pair(tmp_path: Path) -> str:
     )
     xml = PINCH.format(mu=0.5, mut=0.002, condim=3, mass=0.2)
     xml = xml.replace('<body name="left"', fence + '<body name="left"', 1)
-    xml = xml.replace("</worldbody>", '</worldbody><contact><pair geom1="lpad" geom2="fence"/></contact>')
+    pair = '<contact><pair geom1="lpad" geom2="fence"/></contact>'
+    xml = xml.replace("</worldbody>", "</worldbody>" + pair)
     path = tmp_path / "pinch_pair.xml"
     path.write_text(xml)
     return str(path)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 import graspforce as gf
-from graspforce.contact import fibonacci_sphere
+from graspforce.core.contact import fibonacci_sphere
 
 __all__ = ["random_loads", "rt_problem"]
 

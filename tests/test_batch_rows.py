@@ -11,7 +11,7 @@ import pytest
 
 import graspforce as gf
 from _rt_grasps import rt_problem
-from graspforce.conic_form import ConicForm
+from graspforce.core.conic_form import ConicForm
 from graspforce.realtime import batch_setup as BS
 from graspforce.realtime.batch_pack import pack
 from graspforce.realtime.solver import _torque_rows

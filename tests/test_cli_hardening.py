@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from graspforce import textload
 from graspforce.cli import main
 from graspforce.cli.common import MAX_SEGMENTS
+from graspforce.io import textload
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT / "src")}

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import graspforce as gf
-from graspforce.contact import (
+from graspforce.core.contact import (
     cone_margin,
     contact_frame,
     lmi_block,

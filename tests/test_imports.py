@@ -96,7 +96,7 @@ def _find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
 def test_graph_is_built():
     g = _graph()
     assert "graspforce.solvers.registry" in g["graspforce.solvers.socp"]
-    assert "graspforce.conic_form" in g["graspforce.solvers.conic"]
+    assert "graspforce.core.conic_form" in g["graspforce.solvers.conic"]
 
 
 def test_no_import_cycle():
@@ -110,9 +110,25 @@ def test_detector_finds_a_cycle():
 
 def test_core_imports_no_solver():
     g = _graph()
-    core = ["graspforce.contact", "graspforce.grasp", "graspforce.problem", "graspforce.solution",
-            "graspforce.kkt", "graspforce.multipliers"]  # fmt: skip
+    core = [
+        "graspforce.core.contact",
+        "graspforce.core.grasp",
+        "graspforce.core.problem",
+        "graspforce.core.solution",
+        "graspforce.core._kkt",
+        "graspforce.core._multipliers",
+    ]
+    above = ("graspforce.solvers", "graspforce.analysis", "graspforce.core.conic_form")
     for name in core:
-        upward = {t for t in g[name] if t.startswith(("graspforce.solvers", "graspforce.analysis",
-                                                       "graspforce.conic_form"))}  # fmt: skip
+        upward = {t for t in g[name] if t.startswith(above)}
         assert not upward, f"{name} imports {upward}"
+
+
+def test_core_imports_only_the_core_and_the_errors():
+    """The core knows nothing of hands, scenarios, files or plots (DESIGN: layers)."""
+    g = _graph()
+    for name, targets in g.items():
+        if name.startswith("graspforce.core"):
+            allowed = ("graspforce.core", "graspforce.errors")
+            outside = {t for t in targets if not t.startswith(allowed)}
+            assert not outside, f"{name} imports {outside}"

@@ -10,7 +10,7 @@ import pytest
 import graspforce as gf
 from _random_grasps import random_grasp
 from graspforce.errors import InputError, MissingExtraError
-from graspforce.learned import sample_loads
+from graspforce.solvers.learned import sample_loads
 
 
 @pytest.fixture(scope="module")

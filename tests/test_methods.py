@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 
 import graspforce as gf
 from _random_grasps import random_grasp
-from graspforce.compare import compare
-from graspforce.contact import lmi_block, polyhedral_faces
+from graspforce.core.contact import lmi_block, polyhedral_faces
 from graspforce.errors import InputError
+from graspforce.solvers.compare import compare
 
 CASES = [(n, model, seed) for n in (2, 3, 15) for model in ("hard", "soft") for seed in range(3)]
 

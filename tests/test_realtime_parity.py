@@ -7,7 +7,7 @@ import pytest
 
 import graspforce as gf
 from _rt_grasps import random_loads, rt_problem
-from graspforce.contact import fibonacci_sphere
+from graspforce.core.contact import fibonacci_sphere
 from graspforce.errors import DimensionError, GraspForceError, InputError
 from graspforce.realtime import RealtimeSolver, track
 

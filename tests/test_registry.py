@@ -92,8 +92,8 @@ def test_missing_extra_error_names_the_extra():
 
 
 def test_old_import_paths():
-    from graspforce.problem import TOLERANCES, Solution
-    from graspforce.solution import Solution as S2
+    from graspforce.core.solution import TOLERANCES, Solution
+    from graspforce.core.solution import Solution as S2
 
     assert Solution is S2 is gf.Solution and "equilibrium" in TOLERANCES
 

@@ -77,7 +77,7 @@ def test_rnn_bad_options(opts):
 
 
 def test_rnn_in_compare_and_optional_in_study():
-    from graspforce.compare import compare
+    from graspforce.solvers.compare import compare
     from graspforce.study.grid import StudyGrid
 
     rg = random_grasp(0, 3, "hard")

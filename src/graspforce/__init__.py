@@ -11,11 +11,11 @@ The core (contacts, grasp, problem, solvers) knows nothing of hands, files or pl
 from __future__ import annotations
 
 from . import errors
-from .contact import Contact
+from .core.contact import Contact
+from .core.grasp import Grasp
+from .core.problem import ForceProblem
+from .core.solution import Certificate, Solution
 from .errors import GraspForceError
-from .grasp import Grasp
-from .problem import ForceProblem
-from .solution import Certificate, Solution
 from .solvers import get_solver, methods, solve
 
 __version__ = "0.1.0"
@@ -55,5 +55,5 @@ def __getattr__(name: str):  # lazy: scenarios pull in the hand model, realtime 
     if name == "verify":  # MuJoCo physics check; imports mujoco only when called
         return importlib.import_module(f"{__name__}.mujoco.physics").verify
     if name == "LearnedSolver":
-        return importlib.import_module(f"{__name__}.learned").LearnedSolver
+        return importlib.import_module(f"{__name__}.solvers.learned").LearnedSolver
     raise AttributeError(f"module 'graspforce' has no attribute {name!r}")

@@ -37,7 +37,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
-from .checks import check_positive, check_vector
+from .core.checks import check_positive, check_vector
 from .errors import DimensionError, InputError
 
 __all__ = ["Plan", "Trajectory", "inertia", "loads", "plan", "verify_plan"]

@@ -21,7 +21,7 @@ import os
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
-from .checks import check_int
+from .core.checks import check_int
 from .errors import InputError
 
 __all__ = ["Executor", "check_workers", "map_chunks"]

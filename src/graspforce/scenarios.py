@@ -64,17 +64,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from graspforce.checks import check_int
-from graspforce.contact import Contact
+from graspforce.core.checks import check_int
+from graspforce.core.contact import Contact
+from graspforce.core.grasp import Grasp
+from graspforce.core.problem import ForceProblem
 from graspforce.errors import InputError
-from graspforce.grasp import Grasp
 from graspforce.hand.collision import bone_penetration, digit_bones
 from graspforce.hand.human import HumanHand, default_hand
 from graspforce.hand.ik import ContactPoint, ContactTarget, IKResult, UnreachableError, solve_ik
 from graspforce.hand.jacobian import bone_tangent, hand_jacobian
 from graspforce.names import PAPER_GRASPS
 from graspforce.objects import Box, Cylinder, Shape
-from graspforce.problem import ForceProblem
 
 __all__ = [
     "CONTACT_RADIUS",

@@ -22,7 +22,7 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import settings
+from ..core.conic_form import settings
 from .wrench_space import WrenchSpace
 
 __all__ = ["minimise_support"]

@@ -1,4 +1,4 @@
-"""The analysis layer's one door to the constraint assembly (:mod:`graspforce.conic_form`).
+"""The analysis layer's one door to the constraint assembly (:mod:`graspforce.core.conic_form`).
 
 Every analysis that poses its own conic program (capacity, task margins) takes the force
 problem's rows from :func:`constraint_rows`: equilibrium, torque limits (rows scaled to unit
@@ -12,8 +12,8 @@ from typing import Any
 
 import clarabel
 
-from ..conic_form import ConicForm, Rows, map_status, settings, status_name
-from ..problem import ForceProblem
+from ..core.conic_form import ConicForm, Rows, map_status, settings, status_name
+from ..core.problem import ForceProblem
 
 __all__ = ["Rows", "constraint_rows", "map_status", "new_solver", "settings", "status_name"]
 

@@ -33,10 +33,11 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from ..checks import check_vector
+from ..core.checks import check_vector
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
 from ..errors import InputError
-from ..grasp import Grasp
-from ..problem import ForceProblem, Solution
 from ._conic import constraint_rows, map_status, new_solver, status_name
 
 __all__ = [

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_matrix
-from ..contact import fibonacci_sphere
+from ..core.checks import check_matrix
+from ..core.contact import fibonacci_sphere
 from ..errors import InputError
 from .capacity import Capacity, CapacitySolver
 
@@ -80,7 +80,7 @@ def plot_capacity_map(cmap: CapacityMap, path: str | os.PathLike[str], title: st
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..atomic import save_figure
+    from ..io.atomic import save_figure
 
     if cmap.moment is None:
         raise InputError("plot_capacity_map needs a map over (k, 3) directions")

@@ -7,9 +7,9 @@ here is
 
     max  s   s.t.  G lambda = 0,  sum_i l_n,i = n_c,  D_i lambda_i - s e_1 in SOC  for all i
 
-(D the cone scaling of :mod:`graspforce.conic_form`, so the SOC's first entry is mu l_n - s
+(D the cone scaling of :mod:`graspforce.core.conic_form`, so the SOC's first entry is mu l_n - s
 for a hard and l_n - s for a soft contact: the cone margins of
-:func:`graspforce.contact.cone_margin` in [N] per unit mean normal force), solved as an SOCP
+:func:`graspforce.core.contact.cone_margin` in [N] per unit mean normal force), solved as an SOCP
 with Clarabel on the conic form's equilibrium and friction rows.  s > 0 with rank 6 means
 force closure.  (It lives in the analysis layer because it solves a conic program; the core
 ``Grasp`` knows nothing of solvers.)
@@ -21,9 +21,9 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import ConicForm, map_status, settings
-from ..grasp import Grasp
-from ..problem import ForceProblem
+from ..core.conic_form import ConicForm, map_status, settings
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 
 __all__ = ["diagnostics", "force_closure_margin"]
 

@@ -35,9 +35,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import check_matrix
+from ..core.checks import check_matrix
+from ..core.problem import ForceProblem
 from ..errors import InputError
-from ..problem import ForceProblem
 
 __all__ = [
     "Compliance",

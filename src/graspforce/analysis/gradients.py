@@ -44,10 +44,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.grasp import skew
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
 from ..errors import InputError
-from ..grasp import skew
-from ..problem import ForceProblem
-from ..solution import Solution
 
 __all__ = ["Gradients", "gradients"]
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import check_matrix, check_vector
+from ..core.checks import check_matrix, check_vector
 from ..errors import InputError
 from .capacity import Capacity, CapacitySolver
 from .quality import _grasp

@@ -25,9 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 from ..errors import InputError
-from ..grasp import Grasp
-from ..problem import ForceProblem
 from ._bnb import minimise_support
 from .wrench_space import WrenchSpace
 

@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import polyhedral_edges
+from ..core.contact import polyhedral_edges
+from ..core.grasp import Grasp
 from ..errors import InputError
-from ..grasp import Grasp
 
 __all__ = ["WrenchSpace", "default_torque_scale"]
 
@@ -48,7 +48,7 @@ def _circumscribe(edges: np.ndarray, model: str, segments: int) -> np.ndarray:
     else:  # lattice on the unit sphere: divide by the hull's inradius
         from scipy.spatial import ConvexHull
 
-        from ..contact import fibonacci_sphere
+        from ..core.contact import fibonacci_sphere
 
         factor = 1.0 / float(np.min(-ConvexHull(fibonacci_sphere(segments)).equations[:, -1]))
     out = edges.copy()

@@ -10,9 +10,10 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..gripfile import load_grasp_file
-from ..problem import ForceProblem, Solution
-from ..sources import parse_source
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
+from ..io.gripfile import load_grasp_file
+from ..io.sources import parse_source
 
 __all__ = [
     "MAX_SEGMENTS",
@@ -36,7 +37,7 @@ class Target:
 
 def resolve_target(arg: str, model: str = "hard") -> Target:
     """A grasp file path, or a paper scenario name (``tip``, ``tripod``, ``cylinder``,
-    optionally ``:soft`` or ``:hard``), as read by :func:`graspforce.sources.parse_source`."""
+    optionally ``:soft`` or ``:hard``), as read by :func:`graspforce.io.sources.parse_source`."""
     source = parse_source(arg, default_model=model)
     if isinstance(source, Path):
         gf = load_grasp_file(source)

@@ -50,7 +50,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..compare import compare
+    from ..solvers.compare import compare
 
     target = resolve_target(args.grasp, model=args.model)
     methods = None if args.methods is None else [m.strip() for m in args.methods.split(",")]

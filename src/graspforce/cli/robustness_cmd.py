@@ -71,10 +71,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..atomic import ensure_writable_dir
+    from ..io.atomic import ensure_writable_dir
+    from ..io.sources import is_paper_grasp
     from ..robustness import PAPER_METHODS, parse_method, robustness
     from ..robustness.report import write_report
-    from ..sources import is_paper_grasp
 
     if args.sigma_mm < 0:
         raise InputError(f"--sigma-mm must be >= 0, got {args.sigma_mm}")

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspforce.checks import check_int
+from graspforce.core.checks import check_int
 from graspforce.errors import DimensionError, InputError
 
 __all__ = ["DHChain", "DHJoint", "dh_transform"]

@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from graspforce.contact import Contact
+from graspforce.core.contact import Contact
+from graspforce.core.grasp import Grasp
+from graspforce.core.problem import ForceProblem
 from graspforce.errors import DimensionError, InputError
-from graspforce.grasp import Grasp
-from graspforce.problem import ForceProblem
 
 from ._require import mujoco
 from .hand import MujocoHand, _subtree, load_hand

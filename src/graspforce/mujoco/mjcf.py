@@ -29,9 +29,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from graspforce.atomic import write_text
 from graspforce.errors import InputError
 from graspforce.hand.dh import dh_transform
+from graspforce.io.atomic import write_text
 
 __all__ = ["export", "to_mjcf"]
 

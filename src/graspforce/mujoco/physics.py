@@ -62,9 +62,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from graspforce.core.problem import ForceProblem
+from graspforce.core.solution import Solution
 from graspforce.errors import InputError
-from graspforce.problem import ForceProblem
-from graspforce.solution import Solution
 
 from ._require import mujoco
 from .hand import _subtree

@@ -23,11 +23,11 @@ from itertools import pairwise
 import numba
 import numpy as np
 
-from ..checks import check_matrix, check_vector
+from ..core.checks import check_matrix, check_vector
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate, Solution
 from ..errors import DimensionError, InputError
-from ..grasp import Grasp
-from ..problem import ForceProblem, Solution
-from ..solution import Certificate
 from ..solvers.farkas import FarkasRay
 from . import kernel as K
 from .batch_pack import check_problem, pack

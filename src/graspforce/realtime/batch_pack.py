@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 from ..errors import InputError
-from ..grasp import Grasp
-from ..problem import ForceProblem
 from . import batch_setup as B
 from . import kernel as K
 

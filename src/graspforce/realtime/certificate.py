@@ -2,13 +2,13 @@
 
 The kernel maximises the dual of  min ||x||^2  s.t.  E x = beta,  a_j^T x <= c_j  (x = W lambda,
 E = V_r^T from G W^-1 = U S V^T, beta = -S_r^-1 U_r^T g) with multipliers w = (w_E, nu).  Its
-torque rows are the conic form's stored rows A_j lambda <= b_j (:mod:`graspforce.conic_form`)
+torque rows are the conic form's stored rows A_j lambda <= b_j (:mod:`graspforce.core.conic_form`)
 rescaled to unit length in x: a_j = W^-1 A_j^T / n_j, c_j = b_j / n_j.  So
 
     w_E^T (E x - beta) = w_E^T S_r^-1 U_r^T (G lambda + g)   ->  y = U_r S_r^-1 w_E = S^T w_E
     nu_j (a_j^T x - c_j) = (nu_j / n_j) (A_j lambda - b_j)   ->  the stored row's dual nu_j / n_j
 
-and :meth:`graspforce.conic_form.ConicForm.multipliers` turns the stored rows' duals into the
+and :meth:`graspforce.core.conic_form.ConicForm.multipliers` turns the stored rows' duals into the
 certificate's nu_U, nu_L (dividing by each row's scale), exactly as for ``socp``.
 
 Minimum normal forces are not rows of the kernel: it projects onto C_i = K_i n {l_n >= f_min,i}.
@@ -19,7 +19,7 @@ lambda_i, so nu_f,i = u_i^T lambda_i / l_n,i on the contacts at their minimum (t
 
 Infeasible loads.  An exact kernel ray v = (v_E, nu) (b^T v > 0, P_K(-A^T v / 2) = 0) maps by the
 same formulas to a Farkas ray (y, nu_U, nu_L) of graspforce's convention
-(:meth:`graspforce.solution.Certificate.from_ray`): b^T v = y^T g - nu_U^T tau_U + nu_L^T tau_L
+(:meth:`graspforce.core.solution.Certificate.from_ray`): b^T v = y^T g - nu_U^T tau_U + nu_L^T tau_L
 and G^T y + J (nu_U - nu_L) = W A^T v in K*.  A load outside range(G) has the ray y = U_perp
 U_perp^T g (G^T y = 0, y^T g > 0), and a torque row 0 <= b < 0 (a joint no contact moves, whose
 limits exclude tau = 0) the ray nu = e_row alone.
@@ -37,10 +37,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from ..solution import TOLERANCES, Certificate, Solution, force_scale
+from ..core.solution import TOLERANCES, Certificate, Solution, force_scale
 
 if TYPE_CHECKING:
-    from ..conic_form import ConicForm
+    from ..core.conic_form import ConicForm
 
 __all__ = ["KernelDuals", "LazySolution", "optimal_solution", "pick_ray"]
 

@@ -1,6 +1,6 @@
 """RealtimeSolver: one grasp, a stream of loads, the exact optimum of ``socp`` per load.
 
-Set-up (once per grasp) flattens the problem's conic form (:mod:`graspforce.conic_form`: G,
+Set-up (once per grasp) flattens the problem's conic form (:mod:`graspforce.core.conic_form`: G,
 the torque rows with their masks and scaling, f_min, the cones' mu and 1/mu_t; the one place a
 constraint is written) into the kernel's buffers (see :mod:`graspforce.realtime.kernel` for the
 algorithm) and runs the compiled kernel once so the first real solve is fast.  A solve is
@@ -20,10 +20,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ..checks import check_int, check_matrix, check_vector
-from ..conic_form import ConicForm
+from ..core.checks import check_int, check_matrix, check_vector
+from ..core.conic_form import ConicForm
+from ..core.problem import ForceProblem
+from ..core.solution import TOLERANCES, Solution
 from ..errors import DimensionError, InputError
-from ..problem import TOLERANCES, ForceProblem, Solution
 from . import kernel as K
 from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
 from .notice import compile_notice
@@ -70,7 +71,7 @@ CERTIFY_BOUND = 1e3
 
 def kernel_tolerances() -> np.ndarray:
     """The kernel's tolerance vector (sections K.TOL_*): the acceptance tolerances of every
-    method (problem.TOLERANCES), the Newton stopping tolerance and the certify bound."""
+    method (solution.TOLERANCES), the Newton stopping tolerance and the certify bound."""
     tols = np.zeros(K.N_TOLS)
     tols[K.TOL_EQ] = TOLERANCES["equilibrium"]
     tols[K.TOL_CONE] = TOLERANCES["cone"]
@@ -146,7 +147,7 @@ def _cone_parameters(form: ConicForm, kinds: np.ndarray) -> tuple[np.ndarray, np
     expected[soft_o + 3] = D[soft_o + 3]
     if not np.array_equal(D, expected):  # pragma: no cover - a change of the cone form
         raise RuntimeError("the real-time kernel needs the cone scaling (mu, 1, 1) / (1, 1/mu, "
-                           "1/mu, 1/mu_t) of graspforce.conic_form")  # fmt: skip
+                           "1/mu, 1/mu_t) of graspforce.core.conic_form")  # fmt: skip
     mu = np.where(hard, D[offs], 1.0 / D[np.where(hard, offs, offs + 1)])
     tinv = np.where(hard, 0.0, D[np.where(hard, offs, offs + 3)])
     return mu, tinv

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import check_matrix, check_positive, check_vector
+from ..core.checks import check_matrix, check_positive, check_vector
+from ..core.problem import ForceProblem
 from ..errors import DimensionError, InputError
-from ..problem import ForceProblem
 from .solver import RealtimeSolver
 
 __all__ = ["TrackResult", "carried_object_loads", "track"]

@@ -13,9 +13,9 @@ import time
 
 import numpy as np
 
-from ..contact import Contact
-from ..grasp import Grasp
-from ..problem import ForceProblem
+from ..core.contact import Contact
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 from .batch import solve_many
 from .notice import compile_notice
 from .solver import RealtimeSolver

@@ -34,7 +34,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from ..atomic import save_figure
+from ..io.atomic import save_figure
 from .tables import MODEL_LABEL, grasps, models, paired_forces, variant_order
 
 __all__ = [

@@ -13,8 +13,8 @@ from typing import Any
 
 import pandas as pd
 
-from ..atomic import ensure_writable_dir
-from ..htmlpage import write_page
+from ..io.atomic import ensure_writable_dir
+from ..io.htmlpage import write_page
 from .figures import STYLES, grip_force_data, lp_convergence_data
 from .markdown import render
 from .tables import MODEL_LABEL, grasps, models, variant_order

@@ -13,7 +13,7 @@ from typing import Any
 
 import pandas as pd
 
-from ..atomic import ensure_writable_dir, write_text
+from ..io.atomic import ensure_writable_dir, write_text
 from .capacity import capacity_table
 from .fidelity import PAPER_COMPARISON_TABLES, paper_comparison
 from .figures import write_figures

@@ -28,11 +28,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..atomic import atomic_write
+from ..core.problem import ForceProblem
 from ..errors import GraspForceError, InputError
+from ..io.atomic import atomic_write
 from ..names import PAPER_GRASPS
 from ..parallel import Executor
-from ..problem import ForceProblem
 from ..solvers import solve
 from .criteria import GripCriterion, ReplanCriterion, settle_load
 from .estimators import (
@@ -132,8 +132,8 @@ def _resolve(source: Any) -> tuple[str, str, Any]:
         m = GraspModel.from_problem(source[0], source[1])
         return m.name, _model_label(m.problem), m
     if isinstance(source, str):
-        from ..gripfile import load_grasp_file
-        from ..sources import PaperGraspName, parse_source
+        from ..io.gripfile import load_grasp_file
+        from ..io.sources import PaperGraspName, parse_source
 
         parsed = parse_source(source)
         if isinstance(parsed, PaperGraspName):

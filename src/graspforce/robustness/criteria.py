@@ -13,7 +13,7 @@ with caps c_i = max(f_i*, f_floor).  The grasp holds at grip factor kappa iff S_
 A convex SOCP in (lambda, s) solved with Clarabel; its sparsity is the same for every sample,
 so one solver is built per grasp and only A's values and b are updated per sample.  The rows
 are conic_form's, built by its raw-array builders on each sample's G', J', mu'
-(:func:`graspforce.conic_form.equilibrium_rows`, ``torque_rows`` (each row scaled to unit
+(:func:`graspforce.core.conic_form.equilibrium_rows`, ``torque_rows`` (each row scaled to unit
 1-norm, as for every method; only joints some active contact moves), ``normal_selector``
 for the caps, ``friction_rows``), so a constraint is written in one place.  Contacts
 with c_i = 0 (planned released, f_i* <= 1e-6 max_j f_j*, and no floor) may not push at all:
@@ -48,8 +48,8 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..checks import check_matrix, check_vector
-from ..conic_form import (
+from ..core.checks import check_matrix, check_vector
+from ..core.conic_form import (
     equilibrium_rows,
     friction_cones,
     friction_rows,
@@ -60,10 +60,11 @@ from ..conic_form import (
     status_name,
     torque_rows,
 )
-from ..contact import Contact, cone_scaling
+from ..core.contact import Contact, cone_scaling
+from ..core.grasp import Grasp, left_singular_vectors
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
 from ..errors import InputError
-from ..grasp import Grasp, left_singular_vectors
-from ..problem import ForceProblem, Solution
 from ..solvers import solve
 from .perturb import GraspModel, Sample
 

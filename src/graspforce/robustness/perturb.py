@@ -39,9 +39,9 @@ from typing import Any
 
 import numpy as np
 
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 from ..errors import InputError
-from ..grasp import Grasp
-from ..problem import ForceProblem
 
 __all__ = [
     "DEFAULT_SIGMA",

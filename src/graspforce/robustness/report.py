@@ -14,7 +14,7 @@ import re
 import numpy as np
 import pandas as pd
 
-from ..atomic import save_figure, write_text
+from ..io.atomic import save_figure, write_text
 from .analysis import RobustnessResult
 
 __all__ = [
@@ -332,7 +332,7 @@ def curves_plotly(result: RobustnessResult, method: str):
 def write_html_report(result: RobustnessResult, directory: str) -> str:
     """Write ``robustness.html`` (the text and tables of robustness.md with interactive
     p_f(kappa) figures) into ``directory``; returns its path. Needs the ``html`` extra."""
-    from ..htmlpage import write_page
+    from ..io.htmlpage import write_page
 
     figs, names = {}, {}
     for method in result.settings["methods"]:

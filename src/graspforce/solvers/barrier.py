@@ -61,9 +61,9 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
 from ..errors import InputError
-from ..problem import ForceProblem
-from ..solution import Solution
 from .base import MethodSolver, RawResult
 from .registry import register
 

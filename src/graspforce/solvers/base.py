@@ -16,8 +16,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..problem import ForceProblem
-from ..solution import Certificate, Solution
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate, Solution
 
 __all__ = ["MethodSolver", "RawResult"]
 

@@ -1,15 +1,15 @@
 """The Clarabel-based methods (``socp``, ``lmi``, ``socp_sum``): one conic program each.
 
 Clarabel solves  min 1/2 x^T P x + q^T x  s.t.  A x + s = b,  s in K.  The rows of A, b, K
-come from :class:`graspforce.conic_form.ConicForm` (equilibrium, torque and normal-force
+come from :class:`graspforce.core.conic_form.ConicForm` (equilibrium, torque and normal-force
 limits, then the friction rows each method supplies); they are built once per problem.  A
 load g only changes b: the whole right-hand side is divided by the load's force scale sigma
-(:func:`graspforce.conic_form.load_scale`), so Clarabel always sees unit-size data and the
+(:func:`graspforce.core.conic_form.load_scale`), so Clarabel always sees unit-size data and the
 answer scales exactly with the load; lambda = sigma x.  (Clarabel's data update needs
-presolve off and structural zeros kept: :func:`graspforce.conic_form.settings`.)
+presolve off and structural zeros kept: :func:`graspforce.core.conic_form.settings`.)
 
 Certificate.  Clarabel's duals of the equilibrium and limit rows are the multipliers of
-:mod:`graspforce.solution`'s Lagrangian (P = 2 W^2 makes Clarabel's objective f itself);
+:mod:`graspforce.core.solution`'s Lagrangian (P = 2 W^2 makes Clarabel's objective f itself);
 times sigma^(p-1) they belong to the unscaled problem.  The friction rows' duals are not
 needed: the certificate takes the cone duals from stationarity and checks them against the
 EXACT dual cones, so ``lmi``'s PSD blocks are judged by the same test as ``socp``'s SOCs.
@@ -24,10 +24,10 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import ConicForm, load_scale, map_status, settings, status_name
+from ..core.conic_form import ConicForm, load_scale, map_status, settings, status_name
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate
 from ..errors import InputError, SolverError
-from ..problem import ForceProblem
-from ..solution import Certificate
 from .base import MethodSolver, RawResult
 from .farkas import FarkasRay
 

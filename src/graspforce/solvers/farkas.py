@@ -8,7 +8,7 @@ proof.  A Farkas ray is: (y, nu >= 0) with
 
 (for every feasible lambda, 0 <= z^T lambda <= -b: a contradiction; checked by
 :meth:`graspforce.Certificate.from_ray`).  The ray is Clarabel's, from the conic form's
-feasibility problem: the rows of :class:`graspforce.conic_form.ConicForm` (exact cones) with
+feasibility problem: the rows of :class:`graspforce.core.conic_form.ConicForm` (exact cones) with
 a zero objective, right-hand side divided by the load scale as in every conic solve; the duals
 of its equilibrium and limit rows are these multipliers; when Clarabel cannot decide that
 one, the same rows with socp's objective ||W lambda||^2.  Each is set up on first use only, so
@@ -25,9 +25,9 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import ConicForm, load_scale, map_status, settings
-from ..problem import ForceProblem
-from ..solution import Certificate
+from ..core.conic_form import ConicForm, load_scale, map_status, settings
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate
 
 __all__ = ["FarkasRay"]
 

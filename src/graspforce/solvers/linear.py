@@ -16,7 +16,7 @@ rows are then only the six equilibrium rows G T sigma = -g and the limit rows; t
 cylinder's soft contacts at n_s = 20), and HiGHS solved it 4-6x slower.  The faces still give
 the cone margins of the answer (``Certificate`` margins).
 
-Cones (:func:`graspforce.contact.polyhedral_faces`): HF, the polygon with n_s edges at
+Cones (:func:`graspforce.core.contact.polyhedral_faces`): HF, the polygon with n_s edges at
 angles 2 pi l / n_s on the exact cone (eq. 21), one face through each pair of neighbouring
 edges; SF (not in the paper), the convex hull of n_s edges at a Fibonacci lattice on the
 unit sphere of (l_t/mu, l_o/mu, l_m/mu_t).  Both are INNER approximations: every edge lies
@@ -59,12 +59,12 @@ import highspy
 import numpy as np
 from scipy import sparse
 
-from ..checks import check_int, check_positive
-from ..conic_form import ConicForm, load_scale
-from ..contact import polyhedral_edges, polyhedral_faces
+from ..core.checks import check_int, check_positive
+from ..core.conic_form import ConicForm, load_scale
+from ..core.contact import polyhedral_edges, polyhedral_faces
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate
 from ..errors import SolverError
-from ..problem import ForceProblem
-from ..solution import Certificate
 from .base import MethodSolver, RawResult
 from .registry import register
 

@@ -3,7 +3,7 @@
     minimise  ||W lambda||^2  s.t.  G lambda = -g,  P_i(lambda_i) PSD for every contact,
                                     torque and f_min rows
 
-with the blocks of eqs. 13-16 (:func:`graspforce.contact.lmi_block`):
+with the blocks of eqs. 13-16 (:func:`graspforce.core.contact.lmi_block`):
 
     HF (3x3):  [[mu l_n, 0, l_t], [0, mu l_n, l_o], [l_t, l_o, mu l_n]]
     SF (4x4):  l_n I_4 + [e_4 v^T + v e_4^T],  v = (l_t/mu, l_o/mu, l_m/mu_t, 0)
@@ -35,10 +35,10 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import ConicForm
-from ..contact import lmi_block
+from ..core.conic_form import ConicForm
+from ..core.contact import lmi_block
+from ..core.problem import ForceProblem
 from ..errors import InputError
-from ..problem import ForceProblem
 from .conic import ClarabelMethod
 from .registry import register
 

@@ -67,8 +67,9 @@ for the smoothed problem).  Otherwise a phase-1 NLP, min t s.t. every constraint
 at most t (convex, always feasible), decides: a converged phase 1 with t* > 1e-7 s is
 reported "infeasible"; a phase 1 that stops short is no verdict, and the conic form's
 Farkas ray decides (solvers/farkas.py: "infeasible" only when the ray holds); else the status
-is "max_iterations" (SLSQP's iteration limit) or "numerical_error".  ``info`` carries SLSQP's exit status and message, its iteration count
-(all runs), the restarts, and whether (and at which threshold) the polish certified it.
+is "max_iterations" (SLSQP's iteration limit) or "numerical_error".  ``info`` carries
+SLSQP's exit status and message, its iteration count (all runs), the restarts, and whether
+(and at which threshold) the polish certified it.
 """
 
 from __future__ import annotations
@@ -80,11 +81,11 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from ..checks import check_int
-from ..conic_form import ConicForm, load_scale
+from ..core.checks import check_int
+from ..core.conic_form import ConicForm, load_scale
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate
 from ..errors import InputError
-from ..problem import ForceProblem
-from ..solution import Certificate
 from ._ipm import ConeNLP, interior_point
 from .base import MethodSolver, RawResult
 from .farkas import FarkasRay
@@ -347,7 +348,7 @@ class NonlinearSolver(MethodSolver):
             if not converged:
                 # SLSQP's phase 1 stopped short (its line search, not the problem): the
                 # verdict is the conic form's Farkas ray, which proves infeasibility alone
-                verdict, cert = self._farkas(g)
+                _, cert = self._farkas(g)
                 if cert is not None and cert.holds:
                     info["reason"] = "phase 1 did not converge; the conic form is infeasible"
                     info["certificate"] = "Farkas ray of the conic form (Clarabel)"

@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
 from ..errors import InputError
-from ..problem import ForceProblem, Solution
 from .base import MethodSolver, RawResult
 from .registry import register
 

@@ -28,12 +28,12 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 from ..errors import InputError, UnknownMethodError
-from ..grasp import Grasp
-from ..problem import ForceProblem
 
 if TYPE_CHECKING:
-    from ..solution import Solution
+    from ..core.solution import Solution
     from .base import MethodSolver
 
 __all__ = [

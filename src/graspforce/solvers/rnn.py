@@ -55,9 +55,9 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate
 from ..errors import InputError
-from ..problem import ForceProblem
-from ..solution import Certificate
 from .base import MethodSolver, RawResult
 from .registry import register
 

@@ -3,7 +3,7 @@
     minimise  ||W lambda||^2  s.t.  G lambda = -g,  lambda_i in K_i,  torque and normal rows
 
 Friction rows per contact (Clarabel second-order cone, s = b - A x; from
-:meth:`graspforce.conic_form.ConicForm.friction_soc`):
+:meth:`graspforce.core.conic_form.ConicForm.friction_soc`):
 
     HF:  (mu l_n, l_t, l_o)              in SOC(3)
     SF:  (l_n, l_t/mu, l_o/mu, l_m/mu_t) in SOC(4)      (the elliptic cone)
@@ -15,8 +15,8 @@ of the order of the solver's tolerance), and certified (:class:`graspforce.Certi
 
 from __future__ import annotations
 
-from ..conic_form import ConicForm
-from ..problem import ForceProblem
+from ..core.conic_form import ConicForm
+from ..core.problem import ForceProblem
 from .conic import ClarabelMethod
 from .registry import register
 
@@ -25,7 +25,7 @@ __all__ = ["SocpSolver", "friction_soc_rows"]
 
 def friction_soc_rows(problem: ForceProblem):
     """Rows A (with b = 0) and SOC cones of the exact cones (kept for callers of the old name;
-    see :meth:`graspforce.conic_form.ConicForm.friction_soc`)."""
+    see :meth:`graspforce.core.conic_form.ConicForm.friction_soc`)."""
     return ConicForm(problem).friction_soc()
 
 

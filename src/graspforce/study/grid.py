@@ -20,7 +20,7 @@ import json
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 
-from ..checks import check_int
+from ..core.checks import check_int
 from ..errors import InputError
 from ..names import PAPER_GRASPS
 

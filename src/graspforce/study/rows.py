@@ -28,8 +28,8 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from ..atomic import atomic_write, ensure_writable_dir
 from ..errors import InputError
+from ..io.atomic import atomic_write, ensure_writable_dir
 
 __all__ = [
     "COLUMNS",

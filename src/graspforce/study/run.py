@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..atomic import ensure_writable_dir
 from ..errors import GraspForceError, InputError
+from ..io.atomic import ensure_writable_dir
 from ..parallel import check_workers, map_chunks
 from .grid import (
     DEFAULT_MAGNITUDES,

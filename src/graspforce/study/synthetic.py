@@ -19,11 +19,11 @@ from functools import cache
 
 import numpy as np
 
-from ..checks import check_int
-from ..contact import Contact
+from ..core.checks import check_int
+from ..core.contact import Contact
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
 from ..errors import InputError
-from ..grasp import Grasp
-from ..problem import ForceProblem
 
 __all__ = ["SyntheticScenario", "directions", "loads", "paper_grasp"]
 

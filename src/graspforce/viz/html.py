@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-from ..atomic import write_text
 from ..errors import InputError, MissingExtraError
+from ..io.atomic import write_text
 from ..objects import Box, Cylinder
 from .style import (
     CONE_COLOUR,

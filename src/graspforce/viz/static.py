@@ -27,8 +27,8 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from ..atomic import save_figure
 from ..errors import InputError
+from ..io.atomic import save_figure
 from ..objects import Box, Cylinder
 from .style import (
     CONE_COLOUR,

@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import InputError
-from .names import PAPER_GRASPS as GRASPS
+from ..errors import InputError
+from ..names import PAPER_GRASPS as GRASPS
 
 __all__ = ["GRASP_FILE_SUFFIXES", "MODELS", "PaperGraspName", "is_paper_grasp", "parse_source"]
 

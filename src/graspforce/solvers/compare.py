@@ -22,12 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_int
-from .errors import InputError, UnknownMethodError
-from .grasp import Grasp
-from .problem import ForceProblem, Solution
-from .solvers import get_solver
-from .solvers import methods as available_methods
+from ..core.checks import check_int
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
+from ..core.solution import Solution
+from ..errors import InputError, UnknownMethodError
+from . import get_solver
+from . import methods as available_methods
 
 __all__ = ["ComparisonRow", "ComparisonTable", "compare"]
 

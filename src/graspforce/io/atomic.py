@@ -11,7 +11,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = ["atomic_write", "ensure_writable_dir", "save_figure", "write_text"]
 

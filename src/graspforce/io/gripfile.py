@@ -21,7 +21,7 @@ Schema (keys not listed are rejected, so that a typo is not silently ignored)::
 
 Numbers must be numbers: booleans, strings ("0.6") and integers beyond the float range are
 refused, as are duplicate keys and YAML aliases; files are read by
-:mod:`graspforce.textload` (JSON up to 16 MiB, YAML up to 2 MiB, libyaml when available).
+:mod:`graspforce.io.textload` (JSON up to 16 MiB, YAML up to 2 MiB, libyaml when available).
 Messages number contacts from 1.
 """
 
@@ -33,10 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from .contact import Contact
-from .errors import InputError
-from .grasp import Grasp
-from .problem import ForceProblem
+from ..core.contact import Contact
+from ..core.grasp import Grasp
+from ..core.problem import ForceProblem
+from ..errors import InputError
 from .textload import load_data
 
 __all__ = ["GraspFile", "load_grasp_file", "parse_grasp"]

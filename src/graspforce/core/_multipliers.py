@@ -1,6 +1,6 @@
 """Multipliers of a primal answer from its active set (behind :meth:`Certificate.from_primal`).
 
-Stationarity of the Lagrangian of :mod:`graspforce.solution` at lambda reads, per contact i,
+Stationarity of the Lagrangian of :mod:`graspforce.core.solution` at lambda reads, per contact i,
 
     z_i = h_i - e_n nu_f,i + e_n nu_x,i,    h = grad f + G^T y + J (nu_U - nu_L),
     z_i in K_i*,  z_i^T lambda_i = 0.

@@ -21,9 +21,9 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
+from ..errors import InputError
 from .checks import check_vector
 from .contact import Contact
-from .errors import InputError
 
 __all__ = [
     "Grasp",

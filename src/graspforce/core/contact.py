@@ -29,8 +29,8 @@ from typing import Literal
 
 import numpy as np
 
+from ..errors import InputError
 from .checks import check_int, check_positive, check_vector
-from .errors import InputError
 
 __all__ = [
     "Contact",

@@ -12,8 +12,8 @@ import html as _html
 import re
 from pathlib import Path
 
+from ..errors import MissingExtraError
 from .atomic import write_text
-from .errors import MissingExtraError
 
 __all__ = ["markdown_page", "write_page"]
 

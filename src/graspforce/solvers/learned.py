@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, MissingExtraError
-from .problem import ForceProblem
-from .solution import Certificate, Solution
+from ..core.problem import ForceProblem
+from ..core.solution import Certificate, Solution
+from ..errors import InputError, MissingExtraError
 
 __all__ = ["LearnedSolver", "sample_loads"]
 
@@ -97,8 +97,8 @@ class LearnedSolver:
         if not isinstance(problem, ForceProblem):
             raise InputError(f"problem must be a graspforce.ForceProblem, got {problem!r}")
         self._mlp_cls = _sklearn_mlp()
-        from .realtime import RealtimeSolver
-        from .solvers.rnn import RnnSolver
+        from ..realtime import RealtimeSolver
+        from .rnn import RnnSolver
 
         self.problem = problem
         self.hidden = tuple(int(h) for h in hidden)

@@ -30,7 +30,7 @@ each against :data:`TOLERANCES`.  The sets (0-based indices) use the relative ``
 tolerance t: ``binding_torques`` tau_j within t s ||J_:,j||_1 of a finite limit,
 ``released`` l_n <= f_min + t s, ``sliding`` cone margin <= t s and not released.
 The arithmetic (violations, dual cones, gap, sets, multiplier recovery) is in
-:mod:`graspforce.kkt`.
+:mod:`graspforce.core._kkt`.
 """
 
 from __future__ import annotations
@@ -41,9 +41,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .checks import check_vector
-from .errors import InputError
-from .kkt import (
+from ..errors import InputError
+from ._kkt import (
     QUADRATIC,
     _checked,
     _gap,
@@ -58,7 +57,8 @@ from .kkt import (
     primal_violations,
     relative,
 )
-from .multipliers import recover
+from ._multipliers import recover
+from .checks import check_vector
 
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
@@ -188,7 +188,7 @@ class Certificate:
         equation grad f + G^T y + J nu - E^T nu_f + E^T nu_x = z, with z restricted by
         complementarity (z_i = 0 inside the cone, z_i = alpha_i D_i (u_0, -u_1:) on its
         boundary at u = D_i lambda_i, free at the apex), is solved by weighted least squares
-        in the cone-scaled coordinates D^-1 z (:mod:`graspforce.multipliers`).  A few
+        in the cone-scaled coordinates D^-1 z (:mod:`graspforce.core._multipliers`).  A few
         readings of the active set are tried in turn and the first certificate that holds is
         returned, else the one nearest to holding (at once when the first reading misses the
         tolerances by more than a factor 1000: over 2800 answers of socp on the paper and

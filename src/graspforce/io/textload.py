@@ -25,7 +25,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .errors import InputError
+from ..errors import InputError
 
 __all__ = [
     "MAX_DEPTH",

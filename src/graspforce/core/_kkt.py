@@ -1,9 +1,9 @@
-"""The KKT arithmetic behind :class:`graspforce.solution.Certificate` (internal helpers).
+"""The KKT arithmetic behind :class:`graspforce.core.solution.Certificate` (internal helpers).
 
 Scale, primal violations of the exact constraints, dual cones, the Lagrangian's multipliers
 and complementarity gap, the binding/released/sliding sets (the recovery of multipliers from
-a primal answer's active set is :mod:`graspforce.multipliers`).  Conventions (the
-Lagrangian, the scale s, the tolerances) are in :mod:`graspforce.solution`'s docstring; this
+a primal answer's active set is :mod:`graspforce.core._multipliers`).  Conventions (the
+Lagrangian, the scale s, the tolerances) are in :mod:`graspforce.core.solution`'s docstring; this
 module only computes.
 """
 
@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..errors import InputError
 from .checks import check_vector
-from .errors import InputError
 
 if TYPE_CHECKING:  # only for annotations: the core's data modules are not imported
     from .problem import ForceProblem

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import DimensionError, InputError
+from ..errors import DimensionError, InputError
 
 __all__ = ["check_finite", "check_int", "check_matrix", "check_positive", "check_vector"]
 

@@ -19,7 +19,7 @@ it has rows):
 
 D = :attr:`ForceProblem.cone_scaling` ((mu, 1, 1) per hard contact, (1, 1/mu, 1/mu, 1/mu_t)
 per soft one).  Each linear block is written as "row <= b" exactly as it enters the
-Lagrangian of :mod:`graspforce.solution`, so the duals Clarabel returns for these rows ARE
+Lagrangian of :mod:`graspforce.core.solution`, so the duals Clarabel returns for these rows ARE
 the certificate's multipliers (y, nu_U, nu_L, nu_f, nu_x), up to the load scaling below.
 All matrices are scipy.sparse: memory is linear in the number of contacts.
 
@@ -124,7 +124,7 @@ def normal_selector(normal_index: np.ndarray, contacts: np.ndarray, m: int) -> s
 
 def friction_rows(D: np.ndarray) -> sparse.csr_matrix:
     """-D lambda + s = 0, s in SOC per contact: the diagonal rows -D (m, m) of the exact
-    cones in unit form (D: :func:`graspforce.contact.cone_scaling`)."""
+    cones in unit form (D: :func:`graspforce.core.contact.cone_scaling`)."""
     return sparse.diags(-np.asarray(D, dtype=float), format="csr")
 
 
@@ -182,7 +182,7 @@ def max_normal(p: ForceProblem) -> LinearLimit:
     return LinearLimit("max_normal", _normal_selector(p, idx), b, idx, "contact", np.ones(idx.size))
 
 
-#: The certificate's name of each limit's multiplier (:mod:`graspforce.solution`).
+#: The certificate's name of each limit's multiplier (:mod:`graspforce.core.solution`).
 _MULTIPLIER = {
     "torque_upper": "nu_upper",
     "torque_lower": "nu_lower",

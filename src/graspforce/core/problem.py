@@ -1,4 +1,4 @@
-"""The force problem (what every solver solves); its answer is in :mod:`graspforce.solution`.
+"""The force problem (what every solver solves); its answer is in :mod:`graspforce.core.solution`.
 
 Problem (paper eq. 9, with DESIGN.md's margins):
 
@@ -21,13 +21,12 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import DimensionError, InputError
 from .checks import check_matrix, check_vector
 from .contact import cone_scaling
-from .errors import DimensionError, InputError
 from .grasp import Grasp, block_offsets, null_space_basis, pseudo_inverse
-from .solution import STATUSES, TOLERANCES, Solution  # re-exported (they lived here)
 
-__all__ = ["MAX_LOAD", "STATUSES", "TOLERANCES", "ForceProblem", "Solution"]
+__all__ = ["MAX_LOAD", "ForceProblem"]
 
 #: Largest load entry accepted [N, N m]: objectives are squared forces, and 1e300 is still
 #: a double (answers scale with the load over the whole range below it).
@@ -388,7 +387,7 @@ class ForceProblem:
 
     def cone_margins(self, lam: np.ndarray) -> np.ndarray:
         """(n_c,) signed margins [N] of each contact in its exact (planning) cone, as
-        :func:`graspforce.contact.cone_margin`: with u = D lambda (:attr:`cone_scaling`),
+        :func:`graspforce.core.contact.cone_margin`: with u = D lambda (:attr:`cone_scaling`),
         u_n - ||u_tan|| per contact (mu l_n - ||(l_t, l_o)|| hard; l_n - ||(l_t/mu, l_o/mu,
         l_m/mu_t)|| soft), vectorised over the contacts."""
         u = self.cone_scaling * np.asarray(lam, dtype=float)
