@@ -11,6 +11,7 @@ The core (contacts, grasp, problem, solvers) knows nothing of hands, files or pl
 from __future__ import annotations
 
 from . import errors
+from .core.actuation import Actuation
 from .core.contact import Contact
 from .core.grasp import Grasp
 from .core.problem import ForceProblem
@@ -21,6 +22,7 @@ from .solvers import get_solver, methods, solve
 __version__ = "0.1.0"
 
 __all__ = [  # the lazily imported names (see __getattr__) included
+    "Actuation",
     "Certificate",
     "Contact",
     "ForceProblem",

@@ -1,0 +1,174 @@
+"""How a hand's actuators and passive elements make its joint torques.
+
+The joint torques the contacts need, tau = J^T lambda [N m] (k joints), come from the
+hand's actuators, its rigid couplings and its passive elements:
+
+    J^T lambda = A u + C eta + tau_0,     u_L <= u <= u_U,     eta free,
+
+with A (k, p) the map from the p actuator forces u (in each actuator's own unit: N m for a
+joint motor, N for a tendon) to joint torques (gears, tendon moment arms), C (k, r) the
+directions of the r rigid couplings (a fixed tendon with a tight length range, a joint
+equality: their forces eta take any value) and tau_0 (k,) the passive torques at the posture
+(springs, the hand's own weight when asked) [N m].  Fully actuated joints are A = I, C empty,
+tau_0 = 0: the torque limits of :class:`graspforce.ForceProblem`.
+
+With M = [A C] of full column rank (p + r <= k), tau - tau_0 determines (u, eta) uniquely
+when it lies in range(M), so the constraints on lambda are rows on J^T lambda alone:
+
+    u_L + Q_u tau_0 <= Q_u J^T lambda <= u_U + Q_u tau_0       (p limit rows)
+    N^T J^T lambda = N^T tau_0                                  (k - p - r equality rows)
+
+where Q = M^+ ((p + r), k), Q_u its first p rows, and N (k, k - p - r) an orthonormal basis
+of null(M^T): the joint torques the mechanism cannot make.  An underactuated hand has
+k - p - r > 0 such rows, which may fix its grip.  Dependent columns of M (redundant
+actuators, antagonistic tendons) would leave u undetermined and are refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import DimensionError, InputError
+from .checks import check_matrix, check_vector
+from .tolerances import RANK_RTOL
+
+
+class Actuation:
+    """Actuators (A, limits), rigid couplings C and passive torques tau_0 of a hand.
+
+    Parameters
+    ----------
+    matrix : (k, p) A: actuator forces to joint torques (tau = A u) [N m per actuator unit].
+    lower, upper : (p,) actuator force limits u_L <= u <= u_U; +/-inf for an unlimited side.
+    couplings : (k, r) C, the joint-torque directions of rigid couplings (forces free), or
+        ``None`` (no couplings).
+    offset : (k,) tau_0, passive joint torques at the posture [N m], or ``None`` (zero).
+
+    Immutable: the arrays are read-only.
+    """
+
+    def __init__(
+        self,
+        matrix: object,
+        lower: object,
+        upper: object,
+        couplings: object = None,
+        offset: object = None,
+    ):
+        A = check_matrix("actuation matrix A", matrix, (None, None))
+        k, p = A.shape
+        if k == 0 or p == 0:
+            raise DimensionError(
+                f"actuation matrix A must have at least one joint row and one actuator "
+                f"column, got shape {A.shape}"
+            )
+        lo = check_vector("actuator lower limits [u]", lower, p, allow_inf=True)
+        hi = check_vector("actuator upper limits [u]", upper, p, allow_inf=True)
+        bad = np.nonzero(lo > hi)[0]
+        if bad.size:
+            raise InputError(
+                f"actuator lower limits must not exceed the upper ones; violated at "
+                f"actuator(s) {bad.tolist()}"
+            )
+        if np.any(lo == np.inf) or np.any(hi == -np.inf):
+            raise InputError("an actuator's lower limit cannot be +inf nor its upper -inf")
+        if couplings is None:
+            C = np.zeros((k, 0))
+        else:
+            C = check_matrix("couplings C", couplings, (k, None))
+        tau0 = np.zeros(k) if offset is None else check_vector("offset tau_0 [N m]", offset, k)
+        self.matrix, self.lower, self.upper, self.couplings, self.offset = A, lo, hi, C, tau0
+        self._solve_map, self._unreachable = _reduce(np.hstack([A, C]))
+        for arr in (A, lo, hi, C, tau0, self._solve_map, self._unreachable):
+            arr.setflags(write=False)
+
+    @classmethod
+    def fully_actuated(cls, lower: object, upper: object) -> Actuation:
+        """One actuator per joint (A = I): the same rows as torque limits."""
+        lo = np.atleast_1d(np.asarray(lower, dtype=float))
+        return cls(np.eye(lo.size), lower, upper)
+
+    # ----------------------------------------------------------------- sizes
+    @property
+    def n_joints(self) -> int:
+        """k, the number of joints (rows of A)."""
+        return self.matrix.shape[0]
+
+    @property
+    def n_actuators(self) -> int:
+        """p, the number of actuators (columns of A)."""
+        return self.matrix.shape[1]
+
+    @property
+    def n_couplings(self) -> int:
+        """r, the number of rigid couplings (columns of C)."""
+        return self.couplings.shape[1]
+
+    @property
+    def n_unreachable(self) -> int:
+        """k - p - r: joint-torque directions the mechanism cannot make (equality rows)."""
+        return self._unreachable.shape[1]
+
+    def __repr__(self) -> str:
+        return (
+            f"Actuation({self.n_joints} joints, {self.n_actuators} actuators, "
+            f"{self.n_couplings} couplings, {self.n_unreachable} unreachable directions)"
+        )
+
+    # ----------------------------------------------------------------- rows on lambda
+    def limit_rows(self, jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(J_u (m, p), lo (p,), hi (p,)) with lo <= J_u^T lambda <= hi  <=>  u_L <= u <= u_U.
+
+        J_u = J Q_u^T, lo = u_L + Q_u tau_0, hi = u_U + Q_u tau_0 (inf stays inf).
+        """
+        Qu = self._solve_map[: self.n_actuators]
+        shift = Qu @ self.offset
+        return self._checked(jacobian) @ Qu.T, self.lower + shift, self.upper + shift
+
+    def equality_rows(self, jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(J_N (m, k - p - r), b (k - p - r,)) with J_N^T lambda = b: tau in range(M) + tau_0.
+
+        J_N = J N, b = N^T tau_0; empty (m, 0) when M spans every joint torque.
+        """
+        N = self._unreachable
+        return self._checked(jacobian) @ N, N.T @ self.offset
+
+    def actuator_forces(self, torques: np.ndarray) -> np.ndarray:
+        """u = Q_u (tau - tau_0) (p,): the actuator forces that make the joint torques tau."""
+        return self._solve_map[: self.n_actuators] @ (np.asarray(torques, float) - self.offset)
+
+    def coupling_forces(self, torques: np.ndarray) -> np.ndarray:
+        """eta (r,): the coupling forces that, with u, make the joint torques tau."""
+        return self._solve_map[self.n_actuators :] @ (np.asarray(torques, float) - self.offset)
+
+    def _checked(self, jacobian: np.ndarray) -> np.ndarray:
+        if jacobian.shape[1] != self.n_joints:
+            raise DimensionError(
+                f"the actuation has {self.n_joints} joint rows but the jacobian has "
+                f"{jacobian.shape[1]} joint columns"
+            )
+        return jacobian
+
+
+def _reduce(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Q = M^+ (p + r, k), N (k, k - p - r) orthonormal basis of null(M^T)).
+
+    Refuses an M whose columns are dependent (smallest singular value below RANK_RTOL times
+    the largest), naming how many directions are redundant.
+    """
+    k, n = M.shape
+    if n > k:
+        raise InputError(
+            f"the actuation has {n} actuators and couplings for {k} joints: more than the "
+            "joints can take independently (redundant actuation is not supported)"
+        )
+    u, s, vt = np.linalg.svd(M, full_matrices=True)
+    rank = int(np.sum(s > RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
+    if rank < n:
+        raise InputError(
+            f"the actuation's columns [A C] are dependent (rank {rank} of {n}): redundant "
+            "actuators or couplings would leave the actuator forces undetermined; combine "
+            "them into one column each"
+        )
+    Q = (vt.T / s) @ u[:, :n].T
+    return Q, u[:, n:].copy()
