@@ -43,6 +43,8 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
+from .status import Status
+
 if TYPE_CHECKING:
     from .problem import ForceProblem
 
@@ -340,12 +342,12 @@ def settings(**overrides: Any) -> clarabel.DefaultSettings:
 
 
 _CLARABEL_STATUS = {
-    "Solved": "optimal",
-    "AlmostSolved": "optimal",
-    "PrimalInfeasible": "infeasible",
-    "AlmostPrimalInfeasible": "infeasible",
-    "MaxIterations": "max_iterations",
-    "MaxTime": "max_iterations",
+    "Solved": Status.OPTIMAL,
+    "AlmostSolved": Status.OPTIMAL,
+    "PrimalInfeasible": Status.INFEASIBLE,
+    "AlmostPrimalInfeasible": Status.INFEASIBLE,
+    "MaxIterations": Status.MAX_ITERATIONS,
+    "MaxTime": Status.MAX_ITERATIONS,
 }
 
 
@@ -354,6 +356,6 @@ def status_name(status: Any) -> str:
     return str(status).split(".")[-1]
 
 
-def map_status(status: Any) -> str:
+def map_status(status: Any) -> Status:
     """Clarabel's SolverStatus -> one of graspforce's statuses (before certification)."""
-    return _CLARABEL_STATUS.get(status_name(status), "numerical_error")
+    return _CLARABEL_STATUS.get(status_name(status), Status.NUMERICAL_ERROR)

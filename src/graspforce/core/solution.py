@@ -59,13 +59,14 @@ from ._kkt import (
 )
 from ._multipliers import recover
 from .checks import check_vector
+from .status import SOLUTION_STATUSES, Status
 
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
 
 __all__ = ["STATUSES", "TOLERANCES", "Certificate", "Solution", "force_scale", "relative"]
 
-STATUSES = ("optimal", "infeasible", "max_iterations", "numerical_error")
+STATUSES = SOLUTION_STATUSES
 
 #: Relative tolerances (see the module docstring for the scale each is relative to).
 #: ``equilibrium``/``cone``/``torque`` are the primal acceptance tests of :meth:`Solution.check`;
@@ -297,11 +298,13 @@ class Solution:
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
-            raise InputError(f"status must be one of {STATUSES}, got {self.status!r}")
+            allowed = tuple(s.value for s in STATUSES)
+            raise InputError(f"status must be one of {allowed}, got {self.status!r}")
+        self.status = Status(self.status)
 
     @property
     def found(self) -> bool:
-        return self.status == "optimal"
+        return self.status == Status.OPTIMAL
 
     @property
     def forces(self) -> list[np.ndarray]:

@@ -27,6 +27,7 @@ from ..core.checks import check_matrix, check_vector
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate, Solution
+from ..core.status import FINAL_CODES, KERNEL_STATUS, KernelCode, Status
 from ..errors import DimensionError, InputError
 from ..solvers.farkas import FarkasRay
 from . import kernel as K
@@ -38,9 +39,9 @@ from .solver import kernel_tolerances
 
 __all__ = ["BatchResult", "solve_many"]
 
-#: kernel status code -> status ("" for the codes the socp fallback decides)
-_STATUS = np.array(["optimal", "infeasible", "infeasible", "", "", "", ""], dtype=object)
-_FINAL = (K.OPTIMAL, K.INFEASIBLE, K.OUTSIDE_RANGE)
+#: kernel status code -> status of the final codes ("" for the codes the socp fallback decides)
+_STATUS = np.full(max(KernelCode) + 1, "", dtype=object)
+_STATUS[list(FINAL_CODES)] = [KERNEL_STATUS[c] for c in FINAL_CODES]
 MAX_ITER = 60
 #: fewest members per chunk handed to a thread (smaller batches run in the calling thread)
 _MIN_CHUNK = 32
@@ -69,7 +70,7 @@ class BatchResult:
 
     @property
     def found(self) -> np.ndarray:
-        return self.status == "optimal"
+        return self.status == Status.OPTIMAL
 
     def solutions(self) -> list[Solution]:
         """One :class:`Solution` per member (ForceProblems built here for Grasp members).
@@ -96,7 +97,7 @@ class BatchResult:
             )
             if sol.found:
                 sol.__dict__["_make_certificate"] = partial(Certificate.from_primal, p, g, lam)
-            elif sol.status == "infeasible":
+            elif sol.status == Status.INFEASIBLE:
                 sol.__dict__["_make_certificate"] = partial(_farkas_certificate, p, g)
             out.append(sol)
         return out
@@ -238,7 +239,7 @@ def _fast_path(items, gs, max_iter, out: _Answers) -> None:
                 f.result()
             out.forces[lo:hi] = [lams[a:b] for a, b in pairwise(vstart)]  # views of one array
             c = codes[lo:hi]
-            final = np.isin(c, _FINAL)  # the rest (SETUP_FAILED, undecided, ...): socp
+            final = np.isin(c, FINAL_CODES)  # the rest (SETUP_FAILED, undecided, ...): socp
             out.status[lo:hi][final] = _STATUS[c[final]]
             out.iterations[lo:hi] = its[lo:hi]
             ok = c == K.OPTIMAL

@@ -38,6 +38,7 @@ import numpy as np
 from numba import njit
 
 from ..core.solution import TOLERANCES, Certificate, Solution, force_scale
+from ..core.status import Status
 
 if TYPE_CHECKING:
     from ..core.conic_form import ConicForm
@@ -99,7 +100,7 @@ def optimal_solution(
     """The real-time "optimal" answer (:func:`lazy_solution`)."""
     info = {"fallback": False}
     return lazy_solution(
-        problem, wrench, lam, "optimal", objective, solve_time, iterations, info, make
+        problem, wrench, lam, Status.OPTIMAL, objective, solve_time, iterations, info, make
     )
 
 

@@ -75,6 +75,7 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
+from ..core.status import KernelCode
 from .cones import BOUNDARY, INTERIOR, RELEASED, project_contact
 
 __all__ = [
@@ -94,14 +95,15 @@ __all__ = [
     "solve_one",
 ]
 
-OPTIMAL = 0
-INFEASIBLE = 1
-OUTSIDE_RANGE = 2
-NO_CONVERGENCE = 3
-CHECK_FAILED = 4
-BAD_INPUT = 5
+#: the status codes (plain ints, frozen into the compiled code; owned by core.status.KernelCode)
+OPTIMAL = KernelCode.OPTIMAL.value
+INFEASIBLE = KernelCode.INFEASIBLE.value
+OUTSIDE_RANGE = KernelCode.OUTSIDE_RANGE.value
+NO_CONVERGENCE = KernelCode.NO_CONVERGENCE.value
+CHECK_FAILED = KernelCode.CHECK_FAILED.value
+BAD_INPUT = KernelCode.BAD_INPUT.value
 #: the Farkas bound says every feasible force is huge, but no exact certificate was found
-UNDECIDED = 6
+UNDECIDED = KernelCode.UNDECIDED.value
 
 #: indices into the tolerance section (CF.TOLS)
 TOL_EQ, TOL_CONE, TOL_TORQUE, TOL_NEWTON, TOL_BOUND = 0, 1, 2, 3, 4

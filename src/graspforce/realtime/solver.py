@@ -24,6 +24,7 @@ from ..core.checks import check_int, check_matrix, check_vector
 from ..core.conic_form import ConicForm
 from ..core.problem import ForceProblem
 from ..core.solution import TOLERANCES, Solution
+from ..core.status import KERNEL_STATUS, STATUS_CODE, Status
 from ..errors import DimensionError, InputError
 from . import kernel as K
 from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
@@ -31,21 +32,6 @@ from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
 
-#: kernel status code -> graspforce status
-_STATUS = {
-    K.OPTIMAL: "optimal",
-    K.INFEASIBLE: "infeasible",
-    K.OUTSIDE_RANGE: "infeasible",
-    K.NO_CONVERGENCE: "max_iterations",
-    K.CHECK_FAILED: "numerical_error",
-    K.UNDECIDED: "numerical_error",
-}
-_STATUS_CODE = {
-    "optimal": K.OPTIMAL,
-    "infeasible": K.INFEASIBLE,
-    "max_iterations": K.NO_CONVERGENCE,
-    "numerical_error": K.CHECK_FAILED,
-}
 _REASON = {
     K.INFEASIBLE: "exact Farkas certificate: a dual ray v = (y, nu >= 0) with b^T v > 0 whose "
     "cone part P_K(-A^T v / 2) is zero for every contact, so no contact forces within the "
@@ -474,7 +460,7 @@ class RealtimeSolver:
         elif code != K.OPTIMAL and self.fallback:
             sol = self._fallback(g, code)
             out[:] = sol.lam
-            code = _STATUS_CODE[sol.status]
+            code = STATUS_CODE[sol.status]
         return int(code)
 
     def solve(self, wrench: object) -> Solution:
@@ -552,14 +538,14 @@ class RealtimeSolver:
                 extra["range_residual"] = p.range_residual(g)
             # lam is NaN: the kernel writes it only for an optimal answer
             make = self._ray_maker(g, code, ray)
-            return lazy_solution(p, g, lam, "infeasible", math.nan, elapsed, int(info[0]),
+            return lazy_solution(p, g, lam, Status.INFEASIBLE, math.nan, elapsed, int(info[0]),
                                  extra, make)  # fmt: skip
         if not self.fallback:
             return Solution(
                 p,
                 g,
                 np.full(p.n_vars, np.nan),
-                _STATUS[code],
+                KERNEL_STATUS[code],
                 "realtime",
                 solve_time=elapsed,
                 iterations=int(info[0]),
@@ -596,8 +582,8 @@ class RealtimeSolver:
         sol.method = "realtime"
         sol.info["fallback"] = True
         sol.info["fast_path_status"] = (
-            "undecided" if code == K.UNDECIDED else _STATUS.get(code, str(code))
+            "undecided" if code == K.UNDECIDED else KERNEL_STATUS.get(code, str(code))
         )
-        if sol.status == "infeasible":
+        if sol.status == Status.INFEASIBLE:
             self.stats["infeasible"] += 1
         return sol

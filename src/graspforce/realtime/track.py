@@ -21,18 +21,13 @@ import numpy as np
 
 from ..core.checks import check_matrix, check_positive, check_vector
 from ..core.problem import ForceProblem
+from ..core.status import KERNEL_STATUS, KernelCode, Status
 from ..errors import DimensionError, InputError
 from .solver import RealtimeSolver
 
 __all__ = ["TrackResult", "carried_object_loads", "track"]
 
-_CODE_STATUS = {
-    0: "optimal",
-    1: "infeasible",
-    2: "infeasible",
-    3: "max_iterations",
-    4: "numerical_error",
-}
+_OPTIMAL = KernelCode.OPTIMAL.value  # a plain int for the per-step test
 
 
 @dataclass
@@ -56,7 +51,7 @@ class TrackResult:
     @property
     def found(self) -> np.ndarray:
         """(T,) True where the step is optimal."""
-        return self.status == "optimal"
+        return self.status == Status.OPTIMAL
 
 
 def carried_object_loads(
@@ -135,15 +130,15 @@ def track(
             codes[t] = code
             fallback[t] = solver.stats["fallback"] > before
             if s > 0.0:
-                if code == 0:
+                if code == _OPTIMAL:
                     np.multiply(forces[t], weights, out=x0)
                     x0 *= c
                 else:
                     x0[:] = 0.0
     finally:
         x0[:] = 0.0  # the solver goes back to the plain objective
-    status = np.array([_CODE_STATUS[int(k)] for k in codes])
-    ok = status == "optimal"
+    status = np.array([KERNEL_STATUS[int(k)] for k in codes], dtype=str)
+    ok = status == Status.OPTIMAL
     forces[~ok] = np.nan
     J = problem.jacobian
     torques = None if J is None else forces @ J

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate, Solution
+from ..core.status import Status
 
 __all__ = ["MethodSolver", "RawResult"]
 
@@ -82,8 +83,8 @@ class MethodSolver:
         p = self.problem
         if lam is None or status != "optimal":
             lam = np.full(p.n_vars, np.nan) if lam is None else lam
-            if status == "optimal":
-                status = "numerical_error"
+            if status == Status.OPTIMAL:
+                status = Status.NUMERICAL_ERROR
         sol = Solution(
             p,
             g,
@@ -96,12 +97,12 @@ class MethodSolver:
             certificate=certificate,
         )
         if sol.found and not sol.check():
-            sol.status = "numerical_error"
+            sol.status = Status.NUMERICAL_ERROR
             info["reason"] = (
                 "solver reported optimal but the answer fails the exact-constraint check"
             )
         elif sol.found and certificate is not None and not certificate.holds:
-            sol.status = "numerical_error"
+            sol.status = Status.NUMERICAL_ERROR
             info["reason"] = (
                 "solver reported optimal but its certificate does not hold (relative primal "
                 f"{certificate.primal_residual:.1e}, dual {certificate.dual_residual:.1e}, "

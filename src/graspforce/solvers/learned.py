@@ -34,6 +34,7 @@ import numpy as np
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate, Solution
+from ..core.status import Status
 from ..errors import InputError, MissingExtraError
 
 __all__ = ["LearnedSolver", "sample_loads"]
@@ -209,7 +210,7 @@ class LearnedSolver:
         if sol.check():  # cheap test first: a raw prediction rarely passes it
             sol.certificate = Certificate.from_primal(p, g, lam)
             if sol.certificate.holds:
-                sol.status = "optimal"
+                sol.status = Status.OPTIMAL
                 return sol
         sol.info["reason"] = "prediction not certified (exact check or certificate fails)"
         return sol

@@ -64,6 +64,7 @@ from ..core.conic_form import ConicForm, load_scale
 from ..core.contact import polyhedral_edges, polyhedral_faces
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
+from ..core.status import Status
 from ..errors import SolverError
 from .base import MethodSolver, RawResult
 from .registry import register
@@ -178,17 +179,17 @@ def _highs_model(
     return h
 
 
-def map_highs_status(status: Any) -> str:
+def map_highs_status(status: Any) -> Status:
     """HiGHS model status -> one of graspforce's statuses (before verification)."""
     S = highspy.HighsModelStatus
     if status == S.kOptimal:
-        return "optimal"
+        return Status.OPTIMAL
     # the objective is bounded below (l_n >= 0), so "unbounded or infeasible" is infeasible
     if status in (S.kInfeasible, S.kUnboundedOrInfeasible):
-        return "infeasible"
+        return Status.INFEASIBLE
     if status in (S.kIterationLimit, S.kTimeLimit):
-        return "max_iterations"
-    return "numerical_error"
+        return Status.MAX_ITERATIONS
+    return Status.NUMERICAL_ERROR
 
 
 @register("linear")

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..core.problem import ForceProblem
 from ..core.solution import Solution
+from ..core.status import Status
 from ..errors import InputError
 from .base import MethodSolver, RawResult
 from .registry import register
@@ -53,7 +54,7 @@ class RealtimeMethod(MethodSolver):
             return super().solve(g)  # infeasible for every method, with the range ray
         sol = self.realtime.solve(g)
         if sol.found and not sol.check():
-            sol.status = "numerical_error"
+            sol.status = Status.NUMERICAL_ERROR
             sol.info["reason"] = (
                 "solver reported optimal but the answer fails the exact-constraint check"
             )

@@ -57,6 +57,7 @@ from scipy.integrate import solve_ivp
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
+from ..core.status import Status
 from ..errors import InputError
 from .base import MethodSolver, RawResult
 from .registry import register
@@ -69,7 +70,7 @@ _INTEGRATORS = ("LSODA", "BDF", "Radau", "RK45", "DOP853")
 
 #: solve_ivp status -> graspforce status: 1 the convergence event fired, 0 the horizon ended,
 #: -1 the integrator failed (the network never reached equilibrium either way)
-_IVP_STATUS = {1: "optimal", 0: "max_iterations", -1: "max_iterations"}
+_IVP_STATUS = {1: Status.OPTIMAL, 0: Status.MAX_ITERATIONS, -1: Status.MAX_ITERATIONS}
 
 
 class _Budget(Exception):
