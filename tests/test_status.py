@@ -44,7 +44,7 @@ def test_solution_status_is_a_status_and_compares_to_strings():
 
 def test_solution_refuses_an_unknown_status_with_the_allowed_ones():
     p = gf.ForceProblem(_pinch())
-    with pytest.raises(InputError, match="'optimal', 'infeasible'.*got 'unbounded'"):
+    with pytest.raises(InputError, match=r"'optimal', 'infeasible'.*got 'unbounded'"):
         gf.Solution(p, np.zeros(6), np.zeros(p.n_vars), "unbounded", "socp")
     assert STATUSES == SOLUTION_STATUSES and Status.UNBOUNDED not in STATUSES
 

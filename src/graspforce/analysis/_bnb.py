@@ -73,7 +73,7 @@ class _SimplexBound:
                 continue
             M = Bi.T @ U  # a_i = M sigma, (size, 6)
             d = np.full(M.shape[0] - 1, c.mu)
-            if c.model == "soft":
+            if c.model.soft:
                 d[2] = c.torsion
             blk = np.zeros((M.shape[0], n))  # (z_i - a_n, d * a_tan) in SOC
             blk[0, :6] = M[0]

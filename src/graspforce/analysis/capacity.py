@@ -350,7 +350,7 @@ def capacity_sensitivity(cap: Capacity) -> dict[str, np.ndarray]:
     dmu = np.zeros(p.n_contacts)
     for i in range(p.n_contacts):
         o = p.offsets[i]
-        if p.models[i] == "hard":  # A entry -mu_p on l_n: dA/dmu = -1/eta
+        if not p.models[i].soft:  # A entry -mu_p on l_n: dA/dmu = -1/eta
             dmu[i] = zc[o] * lam[o] / eta
         else:  # A entries -1/mu_p on l_t, l_o: dA/dmu = 1/(mu_p^2 eta)
             dmu[i] = -(zc[o + 1] * lam[o + 1] + zc[o + 2] * lam[o + 2]) / (p.mu[i] ** 2 * eta)

@@ -68,7 +68,7 @@ def contact_stiffness(
     km = kt * mut**2 if k_m is None else _per("k_m [N m/rad]", k_m, nc)
     d = []
     for i, md in enumerate(problem.models):
-        d += [kn[i], kt[i], kt[i]] + ([km[i]] if md == "soft" else [])
+        d += [kn[i], kt[i], kt[i]] + ([km[i]] if md.soft else [])
     return np.diag(d)
 
 

@@ -96,7 +96,7 @@ class WrenchSpace:
         d = np.zeros(G.shape[1])
         for i, c in enumerate(grasp.contacts):
             d[off[i] + 1 : off[i] + 3] = c.mu
-            if c.model == "soft":
+            if c.model.soft:
                 d[off[i] + 3] = c.torsion
         self._d = d
         self.vertices: list[np.ndarray] | None = None  # per contact (6, n) for polyhedral
@@ -134,7 +134,7 @@ class WrenchSpace:
                 continue
             a = U @ Gi  # (k, size)
             d = np.full(Gi.shape[1] - 1, c.mu)
-            if c.model == "soft":
+            if c.model.soft:
                 d[2] = c.torsion
             v = a[:, 1:] * d  # (k, size-1): D^-1 a
             nv = np.linalg.norm(v, axis=1)

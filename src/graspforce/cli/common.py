@@ -67,7 +67,7 @@ def solution_json(sol: Solution, name: str = "") -> dict[str, Any]:
                 "force": [_num(v) for v in f],
                 "object_force": [_num(v) for v in obj[i]],
                 "normal_force": _num(f[0]),
-                "torsion": _num(f[3]) if p.models[i] == "soft" else 0.0,
+                "torsion": _num(f[3]) if p.models[i].soft else 0.0,
             }
         )
     tau = sol.joint_torques
@@ -106,7 +106,7 @@ def solution_text(sol: Solution, name: str = "") -> str:
     )
     obj = sol.object_forces
     for i, f in enumerate(sol.forces):
-        lm = f"{f[3]:11.5f}" if p.models[i] == "soft" else f"{'-':>11}"
+        lm = f"{f[3]:11.5f}" if p.models[i].soft else f"{'-':>11}"
         lines.append(
             f"{i + 1:>3} {p.models[i]:<5} {f[0]:10.4f} {f[1]:10.4f} {f[2]:10.4f} {lm}   "
             f"{obj[i, 0]:9.4f} {obj[i, 1]:9.4f} {obj[i, 2]:9.4f}"

@@ -31,9 +31,11 @@ import numpy as np
 
 from ..errors import InputError
 from .checks import check_int, check_positive, check_vector
+from .contact_model import ContactModel
 
 __all__ = [
     "Contact",
+    "ContactModel",
     "cone_margin",
     "cone_scaling",
     "contact_frame",
@@ -44,7 +46,6 @@ __all__ = [
 ]
 
 Model = Literal["hard", "soft"]
-_MODELS = ("hard", "soft")
 
 
 def contact_frame(normal: np.ndarray, tangent: np.ndarray | None = None) -> np.ndarray:
@@ -81,7 +82,8 @@ class Contact:
     position : (3,) [m] contact point, in the grasp's frame.
     normal : (3,) unit (or normalisable) normal pointing into the object.
     mu : friction coefficient, > 0.
-    model : ``"hard"`` (point contact with friction) or ``"soft"`` (adds torsion).
+    model : ``"hard"`` (point contact with friction) or ``"soft"`` (adds torsion); stored as
+        the :class:`ContactModel`, which equals these strings.
     torsion : mu_t [m], torsional friction coefficient; required for ``"soft"``.
     tangent : optional (3,) direction for the frame's t axis.
     """
@@ -89,18 +91,17 @@ class Contact:
     position: np.ndarray
     normal: np.ndarray
     mu: float
-    model: Model = "hard"
+    model: Model | ContactModel = ContactModel.HARD
     torsion: float | None = None
     tangent: np.ndarray | None = None
     frame: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         position = check_vector("contact position", self.position, 3)
-        if self.model not in _MODELS:
-            raise InputError(f"contact model must be 'hard' or 'soft', got {self.model!r}")
+        model = ContactModel.parse(self.model)
         mu = check_positive("friction coefficient mu", self.mu)
         torsion = self.torsion
-        if self.model == "soft":
+        if model.soft:
             if torsion is None:
                 raise InputError(
                     "a soft-finger contact needs torsion = mu_t [m] > 0 (torsional friction)"
@@ -111,6 +112,7 @@ class Contact:
         frame = contact_frame(self.normal, self.tangent)
         for arr in (position, frame):
             arr.setflags(write=False)
+        object.__setattr__(self, "model", model)
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "normal", frame[:, 0].copy())
         self.normal.setflags(write=False)
@@ -121,7 +123,7 @@ class Contact:
     @property
     def size(self) -> int:
         """Number of force components: 3 (hard) or 4 (soft)."""
-        return 4 if self.model == "soft" else 3
+        return self.model.size
 
     @cached_property
     def wrench_basis(self) -> np.ndarray:
@@ -132,7 +134,7 @@ class Contact:
         """
         basis = np.zeros((6, self.size))
         basis[:3, :3] = self.frame
-        if self.model == "soft":
+        if self.model.soft:
             basis[3:, 3] = self.frame[:, 0]
         return basis
 
@@ -142,7 +144,7 @@ def cone_scaling(models: Sequence[str], mu: np.ndarray, torsion: np.ndarray) -> 
     x_n >= ||x_tan||: (mu, 1, 1) per hard contact, (1, 1/mu, 1/mu, 1/mu_t) per soft one."""
     parts = []
     for md, m_i, t_i in zip(models, mu, torsion, strict=True):
-        if md == "hard":
+        if not ContactModel(md).soft:
             parts.append((float(m_i), 1.0, 1.0))
         else:
             parts.append((1.0, 1.0 / m_i, 1.0 / m_i, 1.0 / t_i))
@@ -187,7 +189,7 @@ def lmi_block(force: np.ndarray, mu: float, torsion: float | None = None) -> np.
 
 
 def _check_segments(segments: int, model: str) -> int:
-    low = 3 if model == "hard" else 4
+    low = ContactModel.parse(model).size  # a cone with an interior in R^size has >= size edges
     return check_int(
         "segments (number of cone edges)", segments, low, hint=f" for a {model} contact"
     )
@@ -217,7 +219,7 @@ def polyhedral_edges(
     """
     segments = _check_segments(segments, model)
     mu = check_positive("mu", mu)
-    if model == "hard":
+    if not ContactModel(model).soft:
         angle = 2.0 * np.pi * np.arange(1, segments + 1) / segments
         return np.vstack([np.ones(segments), mu * np.cos(angle), mu * np.sin(angle)])
     if torsion is None:
@@ -239,7 +241,7 @@ def polyhedral_faces(
     """
     segments = _check_segments(segments, model)
     mu = check_positive("mu", mu)
-    if model == "hard":
+    if not ContactModel(model).soft:
         theta = 2.0 * np.pi * np.arange(1, segments + 1) / segments + np.pi / segments
         c = math.cos(np.pi / segments)
         return np.column_stack([np.full(segments, mu * c), -np.cos(theta), -np.sin(theta)])

@@ -27,7 +27,6 @@ from .contact import Contact
 
 __all__ = [
     "Grasp",
-    "block_offsets",
     "decompose",
     "left_singular_vectors",
     "null_space_basis",
@@ -39,11 +38,6 @@ __all__ = [
 def skew(v: np.ndarray) -> np.ndarray:
     """Cross-product matrix [v]_x (3, 3), so that [v]_x w = v x w."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def block_offsets(sizes: Sequence[int]) -> np.ndarray:
-    """Start index of each contact's block in the stacked lambda, plus the total (n_c + 1,)."""
-    return np.concatenate([[0], np.cumsum(sizes)]).astype(int)
 
 
 def _thin_svd(G: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:

@@ -24,7 +24,9 @@ import numpy as np
 from ..errors import DimensionError, InputError
 from .checks import check_matrix, check_vector
 from .contact import cone_scaling
-from .grasp import Grasp, block_offsets, null_space_basis, pseudo_inverse
+from .contact_model import ContactModel, block_offsets
+from .contact_model import sizes as model_sizes
+from .grasp import Grasp, null_space_basis, pseudo_inverse
 
 __all__ = ["MAX_LOAD", "ForceProblem"]
 
@@ -54,7 +56,7 @@ def _per_contact(name: str, value: object, n: int, *, positive: bool) -> np.ndar
 def _soft_torsion(value: object, models: tuple[str, ...]) -> np.ndarray:
     """mu_t per contact [m]: > 0 for soft contacts; hard contacts' entries are ignored
     (None, NaN or 0 allowed there) and stored as NaN."""
-    soft = np.array([md == "soft" for md in models])
+    soft = np.array([md.soft for md in models])
     if not soft.any():
         return np.full(len(models), np.nan)
     if value is None:
@@ -145,7 +147,7 @@ class ForceProblem:
         if not isinstance(grasp, Grasp):
             raise InputError(f"grasp must be a graspforce.Grasp, got {type(grasp).__name__}")
         contacts = grasp.contacts
-        torsion = [c.torsion if c.model == "soft" else np.nan for c in contacts]
+        torsion = [c.torsion if c.model.soft else np.nan for c in contacts]
         self._setup(
             grasp._grasp_matrix,
             tuple(c.model for c in contacts),
@@ -185,21 +187,16 @@ class ForceProblem:
         G = check_matrix("grasp matrix G", grasp_matrix, (6, None))
         m = G.shape[1]
         if isinstance(models, str):
-            per = 4 if models == "soft" else 3
-            if models not in ("hard", "soft"):
-                raise InputError(f"models must be 'hard' or 'soft', got {models!r}")
-            if m % per:
+            every = ContactModel.parse(models, "models")
+            if m % every.size:
                 raise DimensionError(
-                    f"G has {m} columns, not a multiple of {per} for all-{models} contacts"
+                    f"G has {m} columns, not a multiple of {every.size} for all-{every} contacts"
                 )
-            models = (models,) * (m // per)
-        models = tuple(models)
-        for md in models:
-            if md not in ("hard", "soft"):
-                raise InputError(f"each model must be 'hard' or 'soft', got {md!r}")
+            models = (every,) * (m // every.size)
+        models = tuple(ContactModel.parse(md, "each model") for md in models)
         if not models:
             raise InputError("a problem needs at least one contact")
-        expected = sum(4 if md == "soft" else 3 for md in models)
+        expected = sum(md.size for md in models)
         if expected != m:
             raise DimensionError(
                 f"G has {m} columns but the contact models need {expected} "
@@ -228,7 +225,7 @@ class ForceProblem:
     def _setup(
         self,
         G: np.ndarray,
-        models: tuple[str, ...],
+        models: tuple[ContactModel, ...],
         mu: np.ndarray,
         torsion: np.ndarray,
         jacobian: object,
@@ -241,7 +238,7 @@ class ForceProblem:
     ) -> None:
         nc = len(models)
         self.models = models
-        self.sizes = np.array([4 if md == "soft" else 3 for md in models], dtype=int)
+        self.sizes = model_sizes(models)
         self.offsets = block_offsets(self.sizes)
         self.n_contacts = nc
         self.n_vars = int(self.offsets[-1])
@@ -322,7 +319,7 @@ class ForceProblem:
         """(m,) objective weights: 1 except torsion_weight on soft contacts' l_m."""
         w = np.ones(self.n_vars)
         for i, md in enumerate(self.models):
-            if md == "soft":
+            if md.soft:
                 w[self.offsets[i] + 3] = self.torsion_weight
         return w
 

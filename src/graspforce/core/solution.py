@@ -332,7 +332,7 @@ class Solution:
         """(n_c,) moment about each normal [N m] (0 for hard contacts)."""
         p = self.problem
         return np.array(
-            [self.lam[p.offsets[i] + 3] if md == "soft" else 0.0 for i, md in enumerate(p.models)]
+            [self.lam[p.offsets[i] + 3] if md.soft else 0.0 for i, md in enumerate(p.models)]
         )
 
     @property

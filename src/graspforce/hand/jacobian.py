@@ -47,6 +47,6 @@ def hand_jacobian(hand: HumanHand, q, points, contacts) -> np.ndarray:
             jac = hand.jacobian(q, cp.digit, cp.link, cp.p_local)
             jv, jw = jac[:3], jac[3:]
         rows.append(r.T @ jv)
-        if c.model == "soft":
+        if c.model.soft:
             rows.append((r[:, 0] @ jw)[None, :])
     return np.vstack(rows)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from graspforce.core.contact import Contact
+from graspforce.core.contact_model import ContactModel
 from graspforce.core.grasp import Grasp
 from graspforce.core.problem import ForceProblem
 from graspforce.errors import DimensionError, InputError
@@ -67,7 +68,7 @@ class MujocoScenario:
             f"{len(self.contacts)} contacts ({self.model}), hand {self.hand.dof} joints"
         ]
         for i, (c, b) in enumerate(zip(self.contacts, self.contact_bodies), start=1):
-            extra = f", mu_t {c.torsion * 1e3:.2f} mm" if c.model == "soft" else ""
+            extra = f", mu_t {c.torsion * 1e3:.2f} mm" if c.model.soft else ""
             lines.append(
                 f"  {i:2d} {m.body(b).name:16s} p = {np.round(c.position, 4)} "
                 f"n = {np.round(c.normal, 3)} mu {c.mu:.3g}{extra}"
@@ -254,9 +255,9 @@ def _with_object(hand: MujocoHand, shape, name: str, mu, torsion, model) -> Mujo
     else:
         g.type, g.size = mj.mjtGeom.mjGEOM_CYLINDER, [shape.radius, shape.length / 2, 0.0]
     g.mass = shape.mass
-    soft = model == "soft"
-    g.friction = [1.0 if mu is None else float(mu), (torsion or 0.005) if soft else 0.0, 1e-4]
-    g.condim = 4 if soft else 3
+    kind = ContactModel.parse(model or "hard")
+    g.friction = [1.0 if mu is None else float(mu), (torsion or 0.005) if kind.soft else 0.0, 1e-4]
+    g.condim = kind.size  # MuJoCo's condim: the force components, 3 HF, 4 SF
     g.priority = 1
     try:
         m = spec.compile()

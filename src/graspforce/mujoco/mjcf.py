@@ -29,6 +29,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from graspforce.core.contact_model import ContactModel
 from graspforce.errors import InputError
 from graspforce.hand.dh import dh_transform
 from graspforce.io.atomic import write_text
@@ -130,11 +131,11 @@ def _object(world, sc):
     body.set("pos", _num(obj.position))
     body.set("quat", _quat(obj.rotation))
     ET.SubElement(body, "freejoint", name="object_free")
-    soft = sc.model == "soft"
-    mu_t = sc.torsion if soft else 0.0
+    kind = ContactModel.parse(sc.model)
+    mu_t = sc.torsion if kind.soft else 0.0
     attrs = {
         "name": "object", "mass": _num(obj.mass), "friction": _num([sc.mu, mu_t, 1e-4]),
-        "condim": "4" if soft else "3", "priority": "1", "contype": "1", "conaffinity": "2",
+        "condim": str(kind.size), "priority": "1", "contype": "1", "conaffinity": "2",
         "rgba": "0.85 0.6 0.2 0.6",
     }  # fmt: skip
     kind = type(obj).__name__

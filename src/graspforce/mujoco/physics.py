@@ -180,7 +180,7 @@ def _settings(m, opts):
 
 
 def _friction(c) -> np.ndarray:
-    return np.array([c.mu, c.torsion if c.model == "soft" else 0.0, 1e-4])
+    return np.array([c.mu, c.torsion if c.model.soft else 0.0, 1e-4])
 
 
 def _geom_roles(m, hand_geoms, obj_bodies) -> np.ndarray:
@@ -213,7 +213,7 @@ def _contact_parameters(m, role, contacts, pushers, opts):
         elif role[g] == 1:
             c = by_body.get(int(m.geom_bodyid[g]), fallback)
             bits, priority = (2, 0), 5
-            friction, condim = _friction(c), 4 if c.model == "soft" else 3
+            friction, condim = _friction(c), c.size  # MuJoCo's condim: 3 HF, 4 SF
         yield g, bits, priority, friction, condim, solref, solimp
 
 
@@ -327,8 +327,7 @@ def _hand_sim(sc, jac, opts, spec=None, geometry="pads", model_pairs=False) -> _
     obj = sc.object_body
     m0 = hand.model
     if not any(
-        m0.jnt_bodyid[j] == obj and m0.jnt_type[j] == mj.mjtJoint.mjJNT_FREE
-        for j in range(m0.njnt)
+        m0.jnt_bodyid[j] == obj and m0.jnt_type[j] == mj.mjtJoint.mjJNT_FREE for j in range(m0.njnt)
     ):
         raise InputError(f"verify needs the object {sc.object_name!r} to have a free joint")
     m, used = _hand_model(sc, opts, spec, geometry, model_pairs)
@@ -365,7 +364,7 @@ def _armature(jac, models, mass: float, opts) -> np.ndarray:
     i = 0
     for md in models:
         lever2 = np.maximum(lever2, np.sum(rows[i : i + 3] ** 2, axis=0))
-        i += 4 if md == "soft" else 3
+        i += md.size
     return np.maximum(opts["armature"], mass * lever2)
 
 
@@ -520,7 +519,7 @@ def _contact_forces(m, d, sim, problem):
     """Per planned contact, the force MuJoCo's contacts apply to the object, in its frame."""
     mj = mujoco()
     contacts = problem.grasp.contacts
-    out = [np.zeros(4 if c.model == "soft" else 3) for c in contacts]
+    out = [np.zeros(c.size) for c in contacts]
     unplanned = 0.0
     f6 = np.zeros(6)
     for i in range(d.ncon):
@@ -542,7 +541,7 @@ def _contact_forces(m, d, sim, problem):
         k = min(cand, key=lambda k: np.linalg.norm(contacts[k].position - np.asarray(con.pos)))
         r = contacts[k].frame
         out[k][:3] += r.T @ force
-        if contacts[k].model == "soft":
+        if contacts[k].model.soft:
             out[k][3] += r[:, 0] @ torque
     return out, unplanned
 

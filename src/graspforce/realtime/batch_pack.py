@@ -77,8 +77,8 @@ def _grasp_contacts(grasps: list[Grasp]):
     cd[:, B.CD_POS : B.CD_POS + 3] = _stacked([c.position for c in cs], 3)
     cd[:, B.CD_R : B.CD_R + 9] = _stacked([c.frame for c in cs], 9)
     cd[:, B.CD_MU] = np.fromiter([c.mu for c in cs], float, nct)
-    soft = np.fromiter([c.model == "soft" for c in cs], bool, nct)
-    tors = np.fromiter([c.torsion if c.model == "soft" else 1.0 for c in cs], float, nct)
+    soft = np.fromiter([c.model.soft for c in cs], bool, nct)
+    tors = np.fromiter([c.torsion if c.model.soft else 1.0 for c in cs], float, nct)
     cd[:, B.CD_TINV] = np.where(soft, 1.0 / tors, 0.0)
     ncs = np.fromiter([len(g.contacts) for g in grasps], np.int64, len(grasps))
     centers = np.concatenate([g.center for g in grasps]).reshape(-1, 3)
@@ -99,7 +99,7 @@ def _problem_parts(problems: list[ForceProblem]):
     """Per-contact rows, soft flags, G, J and limits of the ForceProblem members."""
     cds, softs, gs, js, tls, info = [], [], [], [], [], []
     for p in problems:
-        soft = np.array([md == "soft" for md in p.models])
+        soft = np.array([md.soft for md in p.models])
         cd = np.zeros((p.n_contacts, B.CD))
         cd[:, B.CD_MU] = p.mu
         cd[:, B.CD_TINV] = np.where(soft, 1.0 / np.where(soft, p.torsion, 1.0), 0.0)

@@ -245,7 +245,7 @@ class RealtimeSolver:
         bconst = np.concatenate([np.zeros(r), T.bconst])
         always_infeasible = T.never.size > 0
         q = A.shape[0] - r
-        kinds = np.array([0 if md == "hard" else 1 for md in p.models], dtype=np.int64)
+        kinds = np.array([md.kind for md in p.models], dtype=np.int64)
         offs = p.offsets[:-1].astype(np.int64)
         mu, tinv = _cone_parameters(form, kinds)
         d3 = tinv / max(p.torsion_weight, 1e-300) * (kinds == 1)

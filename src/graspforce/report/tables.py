@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from ..core.contact_model import ContactModel
 from ..names import PAPER_GRASPS
 from .paper import CONTACT_NAMES, PAPER_DIFFS, TABLE3, TABLE3_NOTE, exponent_read
 
@@ -173,7 +174,7 @@ def representative_load(df: pd.DataFrame, grasp: str, model: str) -> tuple[int, 
 
 
 def _components(model: str) -> tuple[str, ...]:
-    return ("n", "t", "o", "m") if model == "soft" else ("n", "t", "o")
+    return ContactModel(model).components
 
 
 def _contact_label(grasp: str, i: int, nc: int) -> str:
@@ -520,7 +521,7 @@ def _pair_stats(A: np.ndarray, B: np.ndarray, j: pd.DataFrame, per: int):
 
 def _method_diffs(df: pd.DataFrame, model: str, ref: str, only_linear: bool) -> list[dict]:
     out = []
-    per = 4 if model == "soft" else 3
+    per = ContactModel(model).size
     for g in grasps(df):
         for v in force_variants(df):
             if v == ref or (only_linear and not v.startswith("linear")):

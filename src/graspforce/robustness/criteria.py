@@ -298,7 +298,7 @@ class ReplanCriterion:
                     sample.frames[k, i, :, 0],
                     float(sample.mu[k, i]),
                     model=c.model,
-                    torsion=None if c.model == "hard" else float(sample.torsion[k, i]),
+                    torsion=float(sample.torsion[k, i]) if c.model.soft else None,
                     tangent=sample.frames[k, i, :, 1],
                 )
             )

@@ -193,7 +193,7 @@ class GraspModel:
             for i in range(problem.n_contacts):
                 o = problem.offsets[i]
                 jv[i] = frames[i] @ J[o : o + 3]
-                if problem.models[i] == "soft":
+                if problem.models[i].soft:
                     jw[i] = np.outer(frames[i][:, 0], J[o + 3])
             notes.append("hand Jacobian held fixed (no link information): jacobian='fixed'")
         model = cls(name, problem, wrench, surface, jv, None, notes, jw_fixed=jw)
@@ -328,7 +328,7 @@ class Sample:
             Ri = R[:, i]
             G[:, :3, o : o + 3] = Ri
             G[:, 3:, o : o + 3] = np.cross(r[:, i, :, None], Ri, axis=1)
-            if p.models[i] == "soft":
+            if p.models[i].soft:
                 G[:, 3:, o + 3] = Ri[:, :, 0]
         J = None
         if p.jacobian is not None:
@@ -349,7 +349,7 @@ class Sample:
                 if follow:  # Jv' = Jv - [d]_x Jw = Jv - d x Jw (column-wise)
                     jvi = jvi - np.cross(d[:, i, :, None], jw[i][None], axis=1)
                 J[:, o : o + 3] = np.einsum("sxa,sxk->sak", R[:, i], jvi)
-                if p.models[i] == "soft" and jw is not None:
+                if p.models[i].soft and jw is not None:
                     J[:, o + 3] = np.einsum("sx,xk->sk", R[:, i, :, 0], jw[i])
         return cls(x, pos, R, mu, tors, G, J)
 

@@ -163,9 +163,8 @@ class BarrierSolver(MethodSolver):
         pos = np.full((p.n_contacts, 4), p.n_vars)  # n_vars: the padding slot
         scale = np.ones((p.n_contacts, 4))
         for i, md in enumerate(p.models):
-            size = 4 if md == "soft" else 3
-            pos[i, :size] = np.arange(p.offsets[i], p.offsets[i] + size)
-            scale[i, 3] = p.mu[i] / p.torsion[i] if md == "soft" else 0.0
+            pos[i, : md.size] = np.arange(p.offsets[i], p.offsets[i + 1])
+            scale[i, 3] = p.mu[i] / p.torsion[i] if md.soft else 0.0
         self._pos, self._scale = pos, scale
         self._real = pos < p.n_vars
 

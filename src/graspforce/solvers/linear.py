@@ -103,7 +103,7 @@ def _per_contact(problem: ForceProblem, segments: int, build, fmt: str) -> spars
     p = problem
     blocks = []
     for i, md in enumerate(p.models):
-        torsion = None if md == "hard" else float(p.torsion[i])
+        torsion = float(p.torsion[i]) if md.soft else None
         blocks.append(build(segments, float(p.mu[i]), torsion, model=md))
     return sparse.block_diag(blocks, format=fmt)
 

@@ -65,7 +65,7 @@ def lmi_rows(problem: ForceProblem) -> tuple[sparse.csr_matrix, list[Any]]:
     for i, md in enumerate(p.models):
         size = int(p.sizes[i])
         mu = float(p.mu[i])
-        torsion = None if md == "hard" else float(p.torsion[i])
+        torsion = float(p.torsion[i]) if md.soft else None
         coeff = np.column_stack(
             [svec(lmi_block(np.eye(size)[j], mu, torsion)) for j in range(size)]
         )

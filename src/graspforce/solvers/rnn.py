@@ -165,7 +165,7 @@ class RnnSolver(MethodSolver):
         self.tol, self.t_max, self.max_evals = float(tol), float(t_max), max_evals
         self.rtol, self.atol = float(rtol), float(atol)
         self.A, self.S, self.c_torque, self.r = dual_rows(p)
-        self.kinds = np.array([0 if md == "hard" else 1 for md in p.models], dtype=np.int64)
+        self.kinds = np.array([md.kind for md in p.models], dtype=np.int64)
         self.offs = p.offsets[:-1].astype(np.int64)
         soft = self.kinds == 1
         tors = np.where(soft, p.torsion, 1.0)

@@ -59,9 +59,8 @@ def _joint_lines(problem, solution, i: int, names) -> list[str]:
     tau = solution.joint_torques if solution is not None else None
     if J is None or tau is None:
         return []
-    dims = [3 if m == "hard" else 4 for m in problem.models]
-    start = int(sum(dims[:i]))
-    cols = np.flatnonzero(np.any(np.asarray(J)[start : start + dims[i]] != 0, axis=0))
+    start, stop = int(problem.offsets[i]), int(problem.offsets[i + 1])
+    cols = np.flatnonzero(np.any(np.asarray(J)[start:stop] != 0, axis=0))
     out = []
     for j in cols:
         name = names[j] if names is not None and j < len(names) else f"joint {j + 1}"
