@@ -14,12 +14,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 
 import graspforce as gf
 from _cvxpy_duals import cone_constraints, torque_constraints
+from _extras import optional
 from _random_grasps import inside_force, random_contacts
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
 
 @dataclass

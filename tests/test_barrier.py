@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 import pytest
 
 import graspforce as gf
+from _extras import optional
 from _random_grasps import random_grasp
 from graspforce.errors import InputError
 from graspforce.solvers import get_solver
 from graspforce.solvers.barrier import barrier_terms
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
 
 def test_barrier_terms_are_c1():
@@ -42,6 +44,7 @@ def test_two_fingers_closed_form():
     assert np.isclose(sol.objective, 1 / s**2 + 1 / (f_max - s) ** 2 + 1 / ((1 - c) * s) ** 2)
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_barrier_matches_cvxpy(seed):
     """Same objective in cvxpy (the pure barrier; the quadratic continuation is inactive at the

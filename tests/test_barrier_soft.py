@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 import pytest
 
+from _extras import optional
 from _random_grasps import random_grasp
 from graspforce.solvers import get_solver
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
 
 def test_soft_cost_derivatives_match_finite_differences():
@@ -38,6 +40,7 @@ def test_soft_cost_derivatives_match_finite_differences():
     assert np.allclose(fd_h, H, rtol=1e-4, atol=1e-5 * np.abs(H).max())
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("seed", [0, 1])
 def test_soft_barrier_matches_cvxpy(seed):
     """The same objective in cvxpy: terms 1/(2 s^2) of l_n, f_max - ||f||, and

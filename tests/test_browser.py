@@ -11,7 +11,7 @@ import pytest
 from _browser import browser, open_page
 from graspforce.cli import main
 
-pytest.importorskip("plotly")
+pytestmark = pytest.mark.browser  # selenium, plotly, chromium and chromedriver (tests/_extras.py)
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ from _random_grasps import inside_force, random_contacts, random_grasp
 Certificate = gf.Certificate
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("model", ["hard", "soft"])
 @pytest.mark.parametrize("seed", [1, 2])
 def test_cvxpy_kkt_point_holds(seed, model):
@@ -27,6 +28,7 @@ def test_cvxpy_kkt_point_holds(seed, model):
     assert np.all(cert.torque_upper_multipliers >= 0) and np.all(cert.torque_lower_multipliers >= 0)
 
 
+@pytest.mark.cvxpy
 def test_wrong_multiplier_sign_fails():
     rg = random_grasp(2, 6, "hard", binding=True)
     d = cvxpy_duals(rg.problem, rg.wrench)
@@ -41,6 +43,7 @@ def lam0_of(seed: int, n: int, model: str) -> np.ndarray:
     return inside_force(rng, base)
 
 
+@pytest.mark.cvxpy
 def test_suboptimal_primal_fails():
     rg = random_grasp(1, 6, "hard")
     d = cvxpy_duals(rg.problem, rg.wrench)
@@ -75,6 +78,7 @@ def _assert_close(a, b, scale, rtol):
     assert np.abs(np.asarray(a) - np.asarray(b)).max(initial=0.0) <= rtol * scale
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("method", ["socp", "lmi"])
 @pytest.mark.parametrize(("seed", "model"), [(1, "hard"), (2, "soft"), (4, "hard")])
 def test_quadratic_multipliers_match_cvxpy(method, seed, model):
@@ -93,6 +97,7 @@ def test_quadratic_multipliers_match_cvxpy(method, seed, model):
     assert np.all(nu[c.binding_torques] >= 0) and nu.max() > 1e-3 * big
 
 
+@pytest.mark.cvxpy
 def test_sum_multipliers_match_cvxpy():
     rg = random_grasp(2, 6, "hard", binding=True)
     sol = gf.solve(rg.problem, rg.wrench, method="socp_sum")
@@ -105,6 +110,7 @@ def test_sum_multipliers_match_cvxpy():
     _assert_close(c.torque_lower_multipliers, d.nu_lower, big, 1e-4)
 
 
+@pytest.mark.cvxpy
 def test_min_normal_multiplier_and_released_set():
     rg = random_grasp(5, 6, "hard")
     fmin = np.full(rg.problem.n_contacts, 0.0)
@@ -225,6 +231,7 @@ def _tiny_column_problem(seed: int, model: str):
     return gf.ForceProblem(grasp, jacobian=J, torque_lower=lower, torque_upper=upper), g
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize(("seed", "model"), [(0, "hard"), (1, "soft")])
 def test_socp_sum_with_tiny_jacobian_columns(seed, model):
     """Before the torque rows were equilibrated, socp_sum called answers 'optimal' that were

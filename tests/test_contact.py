@@ -4,10 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import graspforce as gf
+from _extras import given, settings, st  # hypothesis's, or stand-ins that skip
 from graspforce.contact import (
     cone_margin,
     contact_frame,

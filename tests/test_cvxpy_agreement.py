@@ -9,12 +9,15 @@ limits as two-sided inequalities; it is solved with SCS's or Clarabel's cvxpy in
 
 from __future__ import annotations
 
-import cvxpy as cp  # a test dependency (pyproject [test])
 import numpy as np
 import pytest
 
 import graspforce as gf
+from _extras import optional
 from _random_grasps import random_grasp
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
+pytestmark = pytest.mark.cvxpy  # every test here checks against cvxpy
 
 
 def cvxpy_socp(p: gf.ForceProblem, g: np.ndarray) -> tuple[str, np.ndarray | None, float]:

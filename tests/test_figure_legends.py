@@ -4,6 +4,7 @@ import matplotlib.pyplot as plt
 import pytest
 
 import graspforce as gf
+from _extras import require
 from graspforce.report import figures
 from graspforce.study import StudyGrid, read_rows, run_study
 from graspforce.viz import draw_problem, draw_scenario
@@ -84,7 +85,7 @@ def test_hand_and_problem_pictures_have_legends():
 
 
 def test_interactive_figures_one_colour_per_method_and_legends(rows):
-    pytest.importorskip("plotly")
+    require("plotly")
     from graspforce.report.interactive import figures_html
 
     for name, fig in figures_html(rows).items():

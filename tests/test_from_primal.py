@@ -30,6 +30,7 @@ def _assert_matches(cert, d):
     _close(cert.torque_lower_multipliers, d.nu_lower, big, 1e-4)
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("mu_t", [0.001, 0.003, 0.01])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_soft_small_torsion_matches_cvxpy(seed, mu_t):
@@ -49,6 +50,7 @@ def test_soft_small_torsion_matches_cvxpy(seed, mu_t):
             _assert_matches(cert, d)
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("mu_t", [0.001, 0.01])
 def test_nonlinear_answer_certified_exactly(mu_t):
     rg = random_grasp(3, 6, "soft", binding=True, torsion=mu_t)
@@ -59,6 +61,7 @@ def test_nonlinear_answer_certified_exactly(mu_t):
     _assert_matches(cert, cvxpy_duals(rg.problem, rg.wrench))
 
 
+@pytest.mark.cvxpy
 def test_min_normal_multiplier_soft():
     rg = random_grasp(5, 6, "soft", torsion=0.002)
     free = gf.solve(rg.problem, rg.wrench)

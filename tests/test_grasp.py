@@ -1,10 +1,9 @@
 """Grasp matrix, decomposition and diagnostics."""
 
 import numpy as np
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import graspforce as gf
+from _extras import given, settings, st  # hypothesis's, or stand-ins that skip
 from graspforce.analysis import diagnostics
 
 floats = st.floats(-1, 1, allow_nan=False)

@@ -3,14 +3,16 @@ limits on perturbed Jacobians, and its bad input."""
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 import pytest
 
 import graspforce as gf
+from _extras import optional
 from graspforce.errors import DimensionError, InputError
 from graspforce.robustness import GraspModel, GripCriterion, Perturbation
 from graspforce.robustness.estimators import batch_rng
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
 
 def _limited_cylinder(factor: float = 0.1):
@@ -41,6 +43,7 @@ def _cvxpy_grip(crit: GripCriterion, p, G, J, mu, g, limits: bool) -> float:
     return float(pr.value)
 
 
+@pytest.mark.cvxpy
 def test_grip_factor_with_binding_torque_limits_matches_cvxpy():
     q, w = _limited_cylinder()
     model = GraspModel.from_problem(q, w)

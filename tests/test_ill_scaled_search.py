@@ -19,6 +19,8 @@ import pytest
 import graspforce as gf
 from _ill_scaled import ill_scaled, reference
 
+pytestmark = pytest.mark.cvxpy  # every test here checks against cvxpy
+
 METHOD = {"sum": "socp_sum", "quadratic": "socp"}
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
+from _extras import require
 from _random_grasps import random_grasp
 from graspforce.errors import InputError, MissingExtraError
 from graspforce.learned import sample_loads
@@ -15,6 +16,7 @@ from graspforce.learned import sample_loads
 
 @pytest.fixture(scope="module")
 def fitted():
+    require("sklearn")  # every test of the fitted network needs scikit-learn
     rg = random_grasp(3, 3, "soft", binding=True)
     center = rg.wrench
     # symmetric torque limits 1.5x the optimum's torques: loads 2x the center are infeasible

@@ -13,6 +13,8 @@ import graspforce as gf
 from graspforce.errors import InputError
 from graspforce.manipulation import plan, verify_plan
 
+pytestmark = pytest.mark.mujoco  # verify_plan simulates the pour in MuJoCo
+
 _EX = Path(__file__).resolve().parents[1] / "examples" / "manipulation.py"
 _spec = importlib.util.spec_from_file_location("manipulation_example", _EX)
 example = importlib.util.module_from_spec(_spec)

@@ -7,10 +7,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import graspforce as gf
+from _extras import given, settings, st  # hypothesis's, or stand-ins that skip
 from _random_grasps import random_grasp
 from graspforce.compare import compare
 from graspforce.contact import lmi_block, polyhedral_faces
@@ -148,6 +147,7 @@ def _exact_min_normal_sum(p: gf.ForceProblem, g: np.ndarray) -> float:
     return float(prob.value)
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize(("n", "seed"), [(2, 0), (3, 1), (3, 2), (15, 0), (15, 1)])
 def test_linear_excess_never_grows_along_nested_segments(n, seed):
     rg = random_grasp(seed, n, "hard", binding=bool(seed % 2))

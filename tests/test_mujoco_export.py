@@ -10,6 +10,8 @@ from graspforce.cli import main
 from graspforce.errors import InputError
 from graspforce.mujoco import export, grasp_at, load_hand
 
+pytestmark = pytest.mark.mujoco  # MuJoCo loads, exports or simulates in every test
+
 
 @pytest.mark.parametrize(
     ("name", "model"), [("tip", "hard"), ("tripod", "soft"), ("cylinder", "hard")]

@@ -5,15 +5,17 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import mujoco
 import numpy as np
 import pytest
 
 import graspforce as gf
 import graspforce.objects
+from _extras import optional
 from _mj_models import ARM, pinch
 from graspforce.errors import DimensionError, InputError, MissingExtraError
 from graspforce.mujoco import grasp_at, load_hand
+
+mujoco = optional("mujoco")  # or a stand-in that fails on use (tests/_extras.py)
 
 EXAMPLES = "examples/hands"
 
@@ -45,6 +47,7 @@ def _fd_rows(hand, q, body, lp, ln, soft, h=1e-6):
     return np.array(sc).T, n
 
 
+@pytest.mark.mujoco
 @pytest.mark.parametrize("soft", [False, True])
 def test_jacobian_matches_finite_differences(tmp_path, soft):
     path = tmp_path / "arm.xml"
@@ -74,6 +77,7 @@ def test_jacobian_matches_finite_differences(tmp_path, soft):
         np.testing.assert_allclose(sc.problem.jacobian, expect, atol=1e-7)
 
 
+@pytest.mark.mujoco
 def test_example_hand_jacobians_finite_differences():
     hand = load_hand(f"{EXAMPLES}/hand16_box.xml")
     assert hand.dof == 16 and hand.actuation == "joint"
@@ -115,6 +119,7 @@ LIMITS = """
 """
 
 
+@pytest.mark.mujoco
 def test_torque_limits_from_actuators():
     hand = load_hand(_model(LIMITS))
     assert hand.actuation == "joint"
@@ -128,6 +133,7 @@ def test_torque_limits_from_actuators():
     assert (lo[5], hi[5]) == (-0.7, 0.7)
 
 
+@pytest.mark.mujoco
 def test_no_actuators_means_unlimited(tmp_path):
     path = tmp_path / "arm.xml"
     path.write_text(ARM)
@@ -155,6 +161,7 @@ COUPLED = """
 """
 
 
+@pytest.mark.mujoco
 def test_coupled_actuation_uses_the_actuator_jacobian():
     hand = load_hand(_model(COUPLED.format(second='<motor joint="jb" ctrlrange="-0.3 0.3"/>')))
     assert hand.actuation == "coupled"
@@ -170,12 +177,14 @@ def test_coupled_actuation_uses_the_actuator_jacobian():
     )
 
 
+@pytest.mark.mujoco
 def test_underactuated_tendon_hand_is_refused():
     with pytest.raises(InputError, match="square actuator moment"):
         load_hand(_model(COUPLED.format(second="")))
 
 
 # -- contacts found at a posture --------------------------------------------------------------
+@pytest.mark.mujoco
 @pytest.mark.parametrize("condim", [3, 4])
 def test_contacts_found_match_hand_computed(tmp_path, condim):
     hand = load_hand(pinch(tmp_path, mu=0.7, mut=0.003, condim=condim))
@@ -198,6 +207,7 @@ def test_contacts_found_match_hand_computed(tmp_path, condim):
     assert sc.problem.jacobian[3 * left, 0] == pytest.approx(1.0)
 
 
+@pytest.mark.mujoco
 def test_object_pose_moves_the_contacts(tmp_path):
     hand = load_hand(pinch(tmp_path))
     sc = grasp_at(hand, [0.02, 0.02], "box", object_pose=[0, 0, 0.005, 1, 0, 0, 0])
@@ -207,6 +217,7 @@ def test_object_pose_moves_the_contacts(tmp_path):
 
 
 # -- bad input --------------------------------------------------------------------------
+@pytest.mark.mujoco
 def test_bad_model_file(tmp_path):
     bad = tmp_path / "bad.xml"
     bad.write_text("<mujoco><worldbody><body><geom type='sphere'/></body></worldbody>")
@@ -218,6 +229,7 @@ def test_bad_model_file(tmp_path):
         load_hand(42)
 
 
+@pytest.mark.mujoco
 def test_missing_body_wrong_posture_and_massless_object(tmp_path):
     hand = load_hand(pinch(tmp_path))
     with pytest.raises(InputError, match=r"no body named 'cup'.*box"):
@@ -234,6 +246,7 @@ def test_missing_body_wrong_posture_and_massless_object(tmp_path):
         grasp_at(hand, [0.02, 0.02], "left")
 
 
+@pytest.mark.mujoco
 def test_urdf_hand_loads(tmp_path):
     urdf = tmp_path / "finger.urdf"
     urdf.write_text("""<robot name="finger">
@@ -282,6 +295,7 @@ URDF_PINCH = """<robot name="pinch">
 </robot>"""
 
 
+@pytest.mark.mujoco
 def test_urdf_hand_with_an_added_object_is_verified(tmp_path):
     path = tmp_path / "pinch.urdf"
     path.write_text(URDF_PINCH)

@@ -13,6 +13,8 @@ from graspforce.cli import main
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
 
+pytestmark = pytest.mark.mujoco  # MuJoCo loads, exports or simulates in every test
+
 FAST = {"duration": 0.25}
 
 

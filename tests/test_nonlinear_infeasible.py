@@ -10,13 +10,15 @@ Certificate.from_ray) and asks cvxpy whether the load is infeasible.
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 import pytest
 
 import graspforce as gf
 from _cvxpy_duals import cone_constraints, torque_constraints
+from _extras import optional
 from _random_grasps import random_grasp
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
 
 def cvxpy_infeasible(p: gf.ForceProblem, g: np.ndarray) -> bool:
@@ -110,6 +112,7 @@ CASES = {
 }
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("algorithm", ["interior-point", "slsqp"])
 @pytest.mark.parametrize("case", list(CASES))
 def test_infeasible_answer_carries_a_farkas_ray(case, algorithm):

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import cvxpy as cp
 import numpy as np
 import pytest
 
 import graspforce as gf
+from _extras import optional
 from graspforce.analysis import (
     WrenchSpace,
     box_vertices,
@@ -16,6 +16,8 @@ from graspforce.analysis import (
     task_margin,
 )
 from graspforce.errors import InputError
+
+cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +44,7 @@ def _cvxpy_support(grasp, u, norm, s):
     return cp.Problem(cp.Maximize(u @ w), cons).solve(solver=cp.CLARABEL)
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize("model", ["hard", "soft"])
 @pytest.mark.parametrize("norm", ["L1", "Linf"])
 def test_support_function_against_cvxpy(model, norm):

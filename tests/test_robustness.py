@@ -172,6 +172,7 @@ def test_friction_uncertainty_draws_and_effect():
     assert known.curves.p_f.max() == 0
 
 
+@pytest.mark.cvxpy
 def test_grip_factor_agrees_with_bisection():
     import cvxpy as cp
 

@@ -4,10 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import graspforce as gf
+from _extras import given, settings, st  # hypothesis's, or stand-ins that skip
 
 
 def antipodal(model="hard", mu=0.6, mu_t=0.005, half=0.0105):

@@ -9,6 +9,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from _extras import require
 from graspforce.cli import main
 from graspforce.errors import InputError
 from graspforce.study import (
@@ -164,7 +165,7 @@ def test_real_scenarios_subset_via_cli(tmp_path, capsys):
 
 # ------------------------------------------------------------------ executors
 def test_dask_and_local_identical_rows(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    distributed = require("distributed")
     grid = small_grid(methods=["socp", "linear"], seed=3)
     local = run_study(grid, None, progress=False).to_pandas()
     with distributed.LocalCluster(

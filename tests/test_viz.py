@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
+from _extras import require
 from graspforce.cli import main
 from graspforce.viz import draw_problem, draw_scenario
 from graspforce.viz.style import nice_number
@@ -49,13 +50,22 @@ def test_hand_picture_has_finger_legend_and_force_scale():
 def test_infeasible_picture_says_so(tmp_path, capsys):
     f = tmp_path / "twist.yaml"
     f.write_text(TWIST)
+    png = tmp_path / "t.png"
+    assert main(["show", str(f), "--out", str(png)]) == 1
+    assert png.stat().st_size > 1000 and "infeasible" in capsys.readouterr().out
+    gfile = gf.gripfile.load_grasp_file(f)
+    sol = gf.solve(gfile.problem, gfile.wrench)
+    assert "infeasible" in _texts(draw_problem(gfile.problem, sol)).lower()
+
+
+def test_infeasible_page_says_so(tmp_path, capsys):
+    require("plotly")
+    f = tmp_path / "twist.yaml"
+    f.write_text(TWIST)
     png, html = tmp_path / "t.png", tmp_path / "t.html"
     assert main(["show", str(f), "--out", str(png), "--html", str(html)]) == 1
     assert png.stat().st_size > 1000 and "infeasible" in capsys.readouterr().out
     assert "INFEASIBLE" in html.read_text()
-    gfile = gf.gripfile.load_grasp_file(f)
-    sol = gf.solve(gfile.problem, gfile.wrench)
-    assert "infeasible" in _texts(draw_problem(gfile.problem, sol)).lower()
 
 
 def test_show_needs_an_output(capsys):
@@ -68,6 +78,7 @@ def test_nice_number():
 
 
 def test_html_is_self_contained_with_hover(tmp_path, capsys):
+    require("plotly")
     out = tmp_path / "tip.html"
     assert main(["show", "tip:soft", "--html", str(out)]) == 0
     text = out.read_text()
