@@ -13,7 +13,8 @@ A test that needs one says so in one of three ways:
   and otherwise a stand-in that *fails* on first use, so a test that uses the package without
   carrying its marker errors with a message saying so (it is never skipped silently);
 - ``require(name)`` inside the test, for packages without a marker (plotly, distributed,
-  scikit-learn): ``pytest.importorskip`` with the extra in the reason;
+  scikit-learn): ``pytest.importorskip`` with the extra in the reason; ``skip_unless(name)``
+  is the same as a mark, for one parameter set;
 - ``given``/``settings``/``st`` from here in place of hypothesis's: the property tests are
   skipped, the rest of the module runs, when hypothesis is not installed.
 """
@@ -77,6 +78,11 @@ def missing(marker: str) -> str | None:
 def require(package: str) -> ModuleType:
     """``package`` imported, or the calling test skipped naming its extra."""
     return pytest.importorskip(package, reason=_reason(package.split(".")[0]))
+
+
+def skip_unless(package: str) -> pytest.MarkDecorator:
+    """A skipif mark naming the extra, for one parameter set (``pytest.param(..., marks=)``)."""
+    return pytest.mark.skipif(not installed(package), reason=_reason(package))
 
 
 class _Absent:

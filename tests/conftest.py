@@ -68,8 +68,9 @@ def compiled_nonlinear() -> None:
 
 
 @pytest.fixture(scope="session")
-def compiled_rnn(compiled_realtime: None) -> None:
-    """method="rnn"'s output layer (it calls the real-time cone projections), by one solve."""
+def compiled_rnn() -> None:
+    """method="rnn"'s output layer (with the real-time cone projections it calls), by one
+    solve (numba keeps no disk cache of the layer: once per process)."""
     import graspforce as gf
 
     problem, load = _tiny_problem()

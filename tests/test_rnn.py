@@ -10,18 +10,36 @@ from _random_grasps import random_grasp
 from graspforce.errors import InputError
 from graspforce.solvers import get_solver
 
+# the output layer compiles (numba) once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_rnn")
+
 CASES = [(n, model, seed) for n in (2, 3, 6) for model in ("hard", "soft") for seed in range(2)]
 
 
 @pytest.mark.parametrize(("n", "model", "seed"), CASES)
 def test_rnn_reaches_socp(n, model, seed):
-    """Seeded random grasps with binding torque limits: objective and forces to 1e-6."""
+    """Seeded random grasps with binding torque limits: the network's forces are the exact
+    optimum's to 1e-6 and its objective socp's to 1e-6; socp's forces agree within the bound
+    socp's own stopping rule gives.
+
+    The forces' reference is the real-time kernel's active-set optimum (duality gap ~1e-16),
+    not socp's: Clarabel stops at a relative duality gap delta ~1e-11 (of max(f, s^2)), and for
+    f = ||W lambda||^2 a feasible lambda has f(lambda) - f* >= ||W (lambda - lambda*)||^2, so
+    socp's forces are held only to sqrt(delta max(f, s^2)) ~ 1e-5 s. Measured: socp is up to
+    1.7e-6 s from the exact optimum (6-soft-1, failing a 1e-6 s comparison), the network
+    within 4.2e-10 s of it in all twelve cases (its residual stops at tol = 1e-11).
+    """
     rg = random_grasp(seed, n, model, binding=True)
-    ref = gf.solve(rg.problem, rg.wrench)
+    ref = gf.solve(rg.problem, rg.wrench)  # Clarabel: shares no code with the network
+    exact = gf.RealtimeSolver(rg.problem).solve(rg.wrench)
     sol = gf.solve(rg.problem, rg.wrench, method="rnn")
-    assert ref.found and sol.found, sol.info
+    assert ref.found and exact.found and sol.found, sol.info
     assert abs(sol.objective - ref.objective) <= 1e-6 * ref.objective
-    assert np.abs(sol.lam - ref.lam).max() <= 1e-6 * np.abs(ref.lam).max()
+    s = np.abs(exact.lam).max()
+    assert np.abs(sol.lam - exact.lam).max() <= 1e-6 * s
+    cert = ref.certificate
+    socp_bound = np.sqrt(cert.duality_gap * max(ref.objective, cert.scale**2))
+    assert np.linalg.norm(rg.problem.weights * (sol.lam - ref.lam)) <= socp_bound + 1e-6 * s
     assert sol.info["residual"] <= 1.01e-11  # the event stops at the crossing
     # the torque neurons are >= 0 (projection onto the orthant) and some are active
     w = sol.info["multipliers"]

@@ -9,7 +9,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from _extras import require
+from _extras import require, skip_unless
 from graspforce.cli import main
 from graspforce.errors import InputError
 from graspforce.study import (
@@ -197,7 +197,11 @@ def _no_results(root) -> None:
         (["--methods", "socp", "quadratic"], "unknown method 'quadratic'"),
         (["--grasps", "power"], "unknown grasp 'power'"),
         (["--models", "squishy"], "unknown contact model 'squishy'"),
-        (["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1"], "cannot reach the Dask"),
+        pytest.param(
+            ["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1"],
+            "cannot reach the Dask",
+            marks=skip_unless("distributed"),  # without it: "--scheduler needs Dask distributed"
+        ),
         (["--scheduler", "127.0.0.1"], "scheduler must be an address"),
         (["--quick", "--magnitudes", "5"], "--quick sets the magnitudes"),
     ],
