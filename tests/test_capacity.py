@@ -144,17 +144,72 @@ def test_random_wrench_directions_with_torque_limits():
             assert r.binding_torques  # the joints are what limits an unbounded-cone grasp
 
 
-def test_capacity_map_and_picture(tmp_path):
+def _drawn_figures(monkeypatch) -> list:
+    """What plot_capacity_map draws, read from each figure as it is saved: per figure a list
+    of panels, ("bars", heights, colours, y label) or ("map", (az, el) offsets of the capacity
+    scatter, its colour values, title)."""
+    import graspforce.atomic as atomic
+
+    drawn, seen, save = [], [], atomic.save_figure
+
+    def recording_save(fig, path, **kwargs):
+        if fig in seen:  # save_figure(close=True) calls itself once more
+            return save(fig, path, **kwargs)
+        seen.append(fig)
+        panels = []
+        for ax in fig.axes:
+            if ax.patches:  # a bar panel
+                heights = [b.get_height() for b in ax.patches]
+                colours = [b.get_facecolor() for b in ax.patches]
+                panels.append(("bars", np.array(heights), colours, ax.get_ylabel()))
+            elif ax.get_title():  # a map panel (its colour bar has no title)
+                pts = ax.collections[0]  # the capacities; then the unbounded, the zero ones
+                panels.append(("map", pts.get_offsets().data, pts.get_array().data, ax.get_title()))
+        drawn.append(panels)
+        return save(fig, path, **kwargs)
+
+    monkeypatch.setattr(atomic, "save_figure", recording_save)
+    return drawn
+
+
+def test_capacity_map_and_picture(tmp_path, monkeypatch):
+    import dataclasses
+
+    from matplotlib.colors import to_rgba
+    from matplotlib.image import imread
+
     sc = gf.scenarios.paper_grasp("tripod")
     m = capacity_map(sc, gf.scenarios.directions())
     assert m.force.shape == (18,) and m.moment.shape == (18,)
     one = capacity(sc, gf.scenarios.directions()[4])
     assert m.force[4] == pytest.approx(one.scale, rel=1e-7)
     assert np.all(m.force > 0) and np.all(np.isfinite(m.force))
+    drawn = _drawn_figures(monkeypatch)
     out = plot_capacity_map(m, tmp_path / "cap.png")
-    assert out.stat().st_size > 10_000
-    dense = capacity_map(sc, sphere(60))
-    assert plot_capacity_map(dense, tmp_path / "dense.png").stat().st_size > 10_000
+    force, moment = drawn[0]
+    # one bar per direction, its height the capacity; the units in the labels
+    np.testing.assert_array_equal(force[1], m.force)
+    np.testing.assert_array_equal(moment[1], m.moment)
+    assert "[N]" in force[3] and "[N m]" in moment[3]
+    assert imread(out).shape[:2] == (660, 990)  # the 9 x 6 in figure at 110 dpi, as saved
+    # an unbounded direction: a grey bar 10 % above the largest finite one
+    unbounded = dataclasses.replace(m, force=np.where(np.arange(18) == 2, np.inf, m.force))
+    plot_capacity_map(unbounded, tmp_path / "inf.png")
+    heights, colours = drawn[-1][0][1], drawn[-1][0][2]
+    assert heights[2] == pytest.approx(1.1 * np.delete(m.force, 2).max())
+    assert colours[2] == to_rgba("tab:gray") and colours[0] == to_rgba("tab:blue")
+    # many directions: a map over azimuth and elevation, coloured by the capacity
+    u = sphere(60)
+    dense = capacity_map(sc, u)
+    assert np.all(np.isfinite(dense.force) & (dense.force > 0))  # every point coloured
+    plot_capacity_map(dense, tmp_path / "dense.png")
+    f_map, m_map = drawn[-1]
+    az = np.degrees(np.arctan2(u[:, 1], u[:, 0]))
+    el = np.degrees(np.arcsin(u[:, 2]))
+    np.testing.assert_allclose(f_map[1], np.column_stack([az, el]), atol=1e-12)
+    np.testing.assert_array_equal(f_map[2], dense.force)
+    np.testing.assert_array_equal(m_map[2], dense.moment)
+    assert f_map[3] == "force capacity over 60 directions"
 
 
 def test_bad_input():

@@ -67,7 +67,23 @@ def test_cached_solver_per_thread():
 
 
 def test_realtime_is_listed_lazily():
-    assert "realtime" in gf.methods()
+    """gf.methods() names realtime before its backend is imported; asking for the method
+    imports the module register_lazy named, and that registers the class under the name."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, graspforce as gf\n"
+        "from graspforce.solvers.registry import solver_class\n"
+        "backend = 'graspforce.solvers.realtime'\n"
+        "listed, loaded = 'realtime' in gf.methods(), backend in sys.modules\n"
+        "cls = solver_class('realtime')\n"
+        "print(listed, loaded, backend in sys.modules, cls.__module__, cls.name)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == [
+        "True", "False", "True", "graspforce.solvers.realtime", "realtime"
+    ]  # fmt: skip
 
 
 def test_unknown_method_and_bad_options():
