@@ -16,6 +16,9 @@ from graspforce.realtime import batch_setup as BS
 from graspforce.realtime.batch_pack import pack
 from graspforce.realtime.solver import _torque_rows
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _one_sided_with_a_dead_joint(never: bool) -> gf.ForceProblem:
     p = rt_problem(4, "soft", seed=11, torsion_weight=0.5)

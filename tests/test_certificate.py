@@ -126,6 +126,7 @@ def test_min_normal_multiplier_and_released_set():
     _assert_close(c.normal_lower_multipliers, d.nu_min, np.abs(d.nu_min).max(), 1e-4)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", ["socp", "lmi", "socp_sum", "linear", "nonlinear"])
 def test_sets_agree_with_the_primal(method):
     rg = random_grasp(3, 6, "soft", binding=True)
@@ -149,6 +150,7 @@ def test_sets_agree_with_the_primal(method):
     assert set(c.binding_torques) <= set(rg.limited_joints)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_nonlinear_multipliers_match_socp():
     rg = random_grasp(1, 5, "hard", binding=True)
     a = gf.solve(rg.problem, rg.wrench, method="socp").certificate

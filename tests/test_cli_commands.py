@@ -32,6 +32,7 @@ def test_show_bad_input(tmp_path, capsys):
     assert not (tmp_path / "x.png").exists()
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_compare_prints_every_method(capsys):
     assert main(["compare", str(EXAMPLES / "antipodal.yaml"), "--repeat", "1"]) == 0
     out = capsys.readouterr().out

@@ -41,6 +41,7 @@ def test_max_normal_accepts_inf_and_is_read_only(grasp):
     assert p.with_options().max_normal.tolist() == [np.inf, 5.0]
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", ["socp", "lmi", "socp_sum", "linear", "nonlinear"])
 def test_max_normal_is_honoured(grasp, method):
     """A cap below the unconstrained optimum's normal force makes the load infeasible; a cap

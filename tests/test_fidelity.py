@@ -26,6 +26,7 @@ def _solve(sc, key, load):
     return gf.solve(sc.problem, load, method=key)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("key", list(NORMAL))
 def test_paper_tip_reproduces_table4_normal_forces(key):
     sc = tip()
@@ -34,6 +35,7 @@ def test_paper_tip_reproduces_table4_normal_forces(key):
     assert sol.normal_forces == pytest.approx([NORMAL[key]] * 2, rel=REL)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", ["nonlinear", "lmi", "socp"])
 def test_paper_tip_reproduces_table4_tangential_magnitudes(method):
     sol = gf.solve(tip().problem, S.representative_load("tip"), method=method)
@@ -100,6 +102,7 @@ def test_table5_row_is_the_soft_optimum_at_its_own_load():
     assert not gf.solve(tip().problem, w, method="socp").found
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_soft_optimum_never_above_hard_at_same_load():
     """SF cone ⊇ HF cone (λ_m = 0 slice), so the exact SF ||λ||² <= HF's; the paper's rows
     (Table 5 1.726 N² vs Table 4 1.677 N²) break this bound, ours keep it."""

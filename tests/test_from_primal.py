@@ -50,6 +50,7 @@ def test_soft_small_torsion_matches_cvxpy(seed, mu_t):
             _assert_matches(cert, d)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.cvxpy
 @pytest.mark.parametrize("mu_t", [0.001, 0.01])
 def test_nonlinear_answer_certified_exactly(mu_t):
@@ -121,6 +122,7 @@ def test_dependent_binding_joints():
     assert np.all(cert.torque_upper_multipliers >= 0) and np.all(cert.torque_lower_multipliers >= 0)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("model", ["hard", "soft"])
 def test_two_contacts_rank_five(model):
     """Two antipodal contacts placed by angle (cos 90 deg = 6e-17): G's row for the moment

@@ -17,6 +17,9 @@ from graspforce.realtime import kernel as K
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import kernel_profile as KP
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def test_every_anchor_is_found_once():
     KP.instrumented_source(KP.KERNEL.read_text())  # raises on a moved anchor
@@ -28,6 +31,7 @@ def test_a_moved_anchor_is_a_clear_error():
         KP.instrumented_source(source)
 
 
+@pytest.mark.slow
 def test_the_profiled_kernel_takes_the_production_path():
     sc = scenarios.paper_grasp("tripod", "soft")
     loads = np.random.default_rng(2026).permutation(scenarios.loads("tripod"))[:150]

@@ -13,6 +13,9 @@ from _random_grasps import random_grasp
 from graspforce.errors import InputError, MissingExtraError
 from graspforce.learned import sample_loads
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 @pytest.fixture(scope="module")
 def fitted():

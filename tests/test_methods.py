@@ -23,6 +23,7 @@ def _gravity(n: int) -> np.ndarray:
     return np.array([0.0, 0.0, -10.0, 0.01, 0.02, 0.0])
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", ["nonlinear", "lmi"])
 @pytest.mark.parametrize(("n", "model", "seed"), CASES)
 def test_quadratic_methods_reach_socp(method, n, model, seed):
@@ -46,6 +47,7 @@ def test_random_limits_bind():
         assert gap[rg.limited_joints].min() <= 1e-6 * max(1.0, np.abs(tau).max())
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("model", ["hard", "soft"])
 @pytest.mark.parametrize("seed", range(4))
 def test_nonlinear_with_released_contacts(model, seed):
@@ -62,6 +64,7 @@ def test_nonlinear_with_released_contacts(model, seed):
         assert released >= 1  # these seeds release 1-5 contacts at the optimum
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_nonlinear_reports_solver_status_and_iterations():
     rg = random_grasp(0, 3, "hard", binding=True)
     sol = gf.solve(rg.problem, rg.wrench, method="nonlinear")
@@ -74,6 +77,7 @@ def test_nonlinear_reports_solver_status_and_iterations():
     assert raw.status in ("optimal", "numerical_error", "max_iterations")
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_nonlinear_iteration_limit_is_reported():
     rg = random_grasp(1, 15, "soft", binding=True)
     sol = gf.solve(rg.problem, rg.wrench, method="nonlinear", max_iter=2, polish=False, restarts=0)
@@ -204,6 +208,7 @@ ALL = [
 ]
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize(("method", "opts"), ALL)
 def test_moment_about_contact_line_is_infeasible(method, opts):
     c1 = gf.Contact([0, -0.02, 0], [0, 1, 0], 1.0)
@@ -213,6 +218,7 @@ def test_moment_about_contact_line_is_infeasible(method, opts):
     assert not np.any(np.isfinite(sol.lam))
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize(("method", "opts"), ALL)
 @pytest.mark.parametrize("model", ["hard", "soft"])
 def test_load_too_big_for_torque_limits_is_infeasible(method, opts, model):
@@ -252,6 +258,7 @@ def test_lmi_block_psd_iff_inside_exact_cone(force, mu, torsion, soft):
 
 
 # --------------------------------------------------------------------------- compare
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_compare_table():
     rg = random_grasp(1, 3, "soft", binding=True)
     table = compare(rg.problem, rg.wrench, segments=(4, 10))

@@ -20,6 +20,9 @@ from _random_grasps import random_grasp
 
 cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
 
+# nonlinear's loop compiles once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_nonlinear")
+
 
 def cvxpy_infeasible(p: gf.ForceProblem, g: np.ndarray) -> bool:
     lam = cp.Variable(p.n_vars)

@@ -14,6 +14,9 @@ import graspforce as gf
 import graspforce.scenarios as sc
 from graspforce.errors import InputError
 
+# nonlinear's loop compiles once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_nonlinear")
+
 
 def _subsample(name: str, n: int = 100, per_direction: int = 2) -> np.ndarray:
     rng = np.random.default_rng(15)

@@ -13,6 +13,9 @@ import pytest
 import graspforce as gf
 import graspforce.scenarios as sc
 
+# nonlinear's loop compiles once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_nonlinear")
+
 # (n of scenarios.loads, row): the n = 10 sweep's failures and benchmarks/methods.py's one
 # loads that failed before the cone-scaled coordinates (rows 88 and 128 of that sweep are
 # beyond the torque limits since the cylinder posture was made collision-free: their

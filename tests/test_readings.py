@@ -90,6 +90,7 @@ def test_settings_are_checked_once_and_unknown_options_named():
         RobustnessSettings(criteria=("grasp",))
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_table10_side_by_side_names_the_paper_and_our_kappa():
     from graspforce.robustness.report import markdown, table10_side_by_side
 

@@ -10,6 +10,9 @@ from _rt_grasps import random_loads, rt_problem
 from graspforce.errors import DimensionError, InputError
 from graspforce.realtime import RealtimeSolver, carried_object_loads, track
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 N_LOADS = 1000
 CASES = [(nc, model) for nc in (2, 3, 15) for model in ("hard", "soft")]
 

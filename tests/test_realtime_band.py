@@ -14,6 +14,9 @@ import graspforce.scenarios as scenarios
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime.kernel import _band_root
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _brute(c0, c1, c2, lo, hi, n=200001):
     """The first connected part of {t in [lo, hi]: c0 + c1 t + c2 t^2 >= 0} on a fine grid."""

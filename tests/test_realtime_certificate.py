@@ -13,6 +13,9 @@ from graspforce.contact import fibonacci_sphere
 from graspforce.errors import DimensionError, InputError
 from graspforce.realtime import RealtimeSolver
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 # ------------------------------------------------------------------------------- helpers
 def farkas(p: gf.ForceProblem, g: np.ndarray, cert: gf.Certificate) -> tuple[float, float]:

@@ -12,6 +12,9 @@ import pytest
 from graspforce.realtime.cones import BOUNDARY, INTERIOR, RELEASED
 from graspforce.realtime.kernel import _hessian_arrays
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _problem(rng, nc, r, q, touch, soft_share=0.5):
     kinds = (rng.random(nc) < soft_share).astype(np.int64)

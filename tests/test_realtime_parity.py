@@ -11,6 +11,9 @@ from graspforce.contact import fibonacci_sphere
 from graspforce.errors import DimensionError, GraspForceError, InputError
 from graspforce.realtime import RealtimeSolver, track
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _low_friction_problem(mu: float, seed: int) -> gf.ForceProblem:
     rng = np.random.default_rng(seed)

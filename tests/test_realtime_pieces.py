@@ -16,6 +16,9 @@ import graspforce.scenarios as scenarios
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 @pytest.mark.parametrize("n", [1, 2, 5, 13, 40])
 def test_cholesky_solves_what_numpy_solves(n):

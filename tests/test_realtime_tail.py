@@ -17,6 +17,9 @@ from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 from test_realtime_certificate import assert_certifies
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _random_stream(name: str, model: str):
     sc = scenarios.paper_grasp(name, model)

@@ -10,6 +10,9 @@ from _rt_grasps import rt_problem
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _jump_stream(problem, n_dirs, n_mags, seed):
     """Loads in n_dirs directions times n_mags magnitudes, in a seeded random order (each

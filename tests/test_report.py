@@ -49,6 +49,7 @@ def rows(study):
     return read_rows(study)
 
 
+@pytest.mark.slow
 def test_report_cli_writes_every_table_and_figure(study, tmp_path, capsys):
     out = tmp_path / "rep"
     assert main(["report", str(study), "--out", str(out)]) == 0
@@ -65,6 +66,7 @@ def test_report_cli_writes_every_table_and_figure(study, tmp_path, capsys):
     ]  # fmt: skip
 
 
+@pytest.mark.slow
 def test_report_defaults_to_results_dir(study):
     assert main(["report", str(study)]) == 0
     assert (study / "report.md").is_file()
@@ -93,6 +95,8 @@ def test_table3_from_rows_with_paper_beside(rows):
     assert socp[t.headers.index("tip paper mean")] == "—"
 
 
+@pytest.mark.slow
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_tables_change_when_a_row_changes(rows, tmp_path):
     """Change one row's time and one row's forces: the tables and report follow."""
     before = build_tables(rows)

@@ -220,6 +220,7 @@ def test_settle_load_removes_moment_about_contact_line():
     assert np.allclose(settle_load(prob.G, g, 0)[0], g)
 
 
+@pytest.mark.slow
 def test_worker_count_does_not_change_result():
     src = (tripod(), G_LOAD)
     kw = dict(

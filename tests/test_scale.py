@@ -22,6 +22,7 @@ def scaled(p: gf.ForceProblem, k: float, fmin: np.ndarray) -> gf.ForceProblem:
     return p.with_options(torque_lower=lo, torque_upper=hi, min_normal=fmin * k)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize(("seed", "model"), [(1, "hard"), (2, "soft")])
 def test_answer_scales_with_the_problem(method, seed, model):
@@ -42,6 +43,7 @@ def test_answer_scales_with_the_problem(method, seed, model):
         assert sol.objective == pytest.approx(ref.objective * k**degree, rel=1e-6)
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", METHODS)
 def test_zero_load_gives_zero_forces_exactly(method):
     rg = random_grasp(3, 3, "soft", binding=True)

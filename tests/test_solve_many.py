@@ -10,6 +10,9 @@ from _rt_grasps import rt_problem
 from graspforce.contact import fibonacci_sphere
 from graspforce.errors import DimensionError, InputError
 
+# the real-time kernels compile once per session, before these tests (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("compiled_realtime")
+
 
 def _grasps(n, models, seed):
     rng = np.random.default_rng(seed)

@@ -110,6 +110,8 @@ def test_study_writes_every_column(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["results.parquet"]
 
 
+@pytest.mark.slow
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_reproducible_same_seed(tmp_path):
     grid = small_grid(methods=["socp", "linear", "nonlinear"], seed=7)
     a = run_study(grid, tmp_path / "a", progress=False).to_pandas()
@@ -135,6 +137,7 @@ def test_row_independent_of_solve_history(scenarios):
             assert fwd["found"].any()
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_real_scenarios_subset_via_cli(tmp_path, capsys):
     out = tmp_path / "res"
     code = main(
@@ -164,6 +167,7 @@ def test_real_scenarios_subset_via_cli(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------ executors
+@pytest.mark.slow
 def test_dask_and_local_identical_rows(tmp_path):
     distributed = require("distributed")
     grid = small_grid(methods=["socp", "linear"], seed=3)
@@ -178,6 +182,7 @@ def test_dask_and_local_identical_rows(tmp_path):
     assert res.executor.startswith("dask")
 
 
+@pytest.mark.slow
 def test_local_processes_identical_rows():
     grid = small_grid(grasps=["tip", "tripod"], methods=["socp", "linear"], segments=[4])
     one = run_study(grid, None, progress=False).to_pandas()

@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import time
 
+import pytest
+
 import graspforce.realtime.notice as W
 from graspforce.cli import main
 
@@ -29,6 +31,7 @@ def test_warmup_command(capsys):
     assert "real-time kernel ready" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_warmup_compiles_the_batch_kernel_too():
     """In a fresh process, warmup leaves both compiled entry points ready (solve_one for
     RealtimeSolver, solve_chunk for gf.solve_many), loaded from numba's cache or compiled."""
