@@ -1,4 +1,4 @@
-"""gf.core.actuation.Actuation: the reduction of J^T lambda = A u + C eta + tau_0 to rows on lambda."""
+"""Actuation: J^T lambda = A u + C eta + tau_0 reduced to rows on lambda."""
 
 from __future__ import annotations
 
