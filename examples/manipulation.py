@@ -3,17 +3,20 @@
 For each motion ``gf.manipulation.plan`` computes the Newton-Euler load in the palm frame at
 every sample (gravity turning with the hand), the exact optimal contact forces and joint
 torques along it (real-time solver), the samples the grasp cannot hold and why, and the
-largest speed-up of the motion that still holds.  Writes docs/img/manipulation.png
-(or the path given as the first argument).
+largest speed-up of the motion that still holds.  Draws them to ``OUT/manipulation.png``
+(default ``OUT = results/manipulation`` under the current directory).  The README's figure
+``docs/img/manipulation.png`` is this picture: regenerate it on purpose, from the repository
+root, with ``python examples/manipulation.py --out docs/img``.
 
 With ``--verify`` it also simulates the pour in MuJoCo (``gf.manipulation.verify_plan``: the
 object in the hand frame under the plan's load g(t), the hand driven by the plan's forces):
 held the whole way at squeeze k = 2.5, not at half that, not at twice the largest speed-up.
 
-Run:  python examples/manipulation.py [OUT.png] [--verify]
+Run:  python examples/manipulation.py [--out DIR] [--verify]
 """
 
-import sys
+import argparse
+from pathlib import Path
 
 import matplotlib
 
@@ -67,7 +70,8 @@ CASES = [
 ]
 
 
-def main(out="docs/img/manipulation.png"):
+def draw(out: Path) -> Path:
+    """Plan the three motions, print their summaries and draw them to ``out/manipulation.png``."""
     fig, axes = plt.subplots(3, 3, figsize=(14, 9), sharex="col")
     for col, (title, grasp, traj) in enumerate(CASES):
         sc = gf.scenarios.paper_grasp(grasp, model="hard")
@@ -97,8 +101,11 @@ def main(out="docs/img/manipulation.png"):
         ax.set_xlabel("time [s]")
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    print(f"wrote {out}")
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "manipulation.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def verify_pour(squeeze=2.5):
@@ -116,8 +123,29 @@ def verify_pour(squeeze=2.5):
         print(f"pour, {label}: {verify_plan(sc, pl, squeeze=k).summary()}")
 
 
-if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--verify"]
-    main(*args[:1])
-    if "--verify" in sys.argv[1:]:
+def parse_args(argv=None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results", "manipulation"),
+        metavar="DIR",
+        help="folder for the files this example writes (default: %(default)s; "
+        "--out docs/img regenerates the README's figure)",
+    )
+    ap.add_argument("--verify", action="store_true", help="also simulate the pour in MuJoCo")
+    args = ap.parse_args(argv)
+    if args.out.suffix.lower() == ".png":  # the old form took a picture path
+        ap.error(f"--out takes a folder (manipulation.png is written in it), got {args.out}")
+    return args
+
+
+def main(argv=None) -> None:
+    args = parse_args(argv)
+    print(f"wrote {draw(args.out)}")
+    if args.verify:
         verify_pour()
+
+
+if __name__ == "__main__":
+    main()

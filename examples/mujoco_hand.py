@@ -1,10 +1,12 @@
 """Your own hand, end to end: MJCF file -> contacts -> optimal forces -> MuJoCo check -> picture.
 
-    PYTHONPATH=src python examples/mujoco_hand.py [SCENE.xml] [--out PICTURE.png]
+    PYTHONPATH=src python examples/mujoco_hand.py [SCENE.xml] [--out DIR]
 
 Default scene: ``examples/hands/hand16_box.xml`` (the sixteen-joint Allegro-like hand pinching
 a box; posture in its keyframe ``grasp``). Prints the hand, the contacts MuJoCo finds, the
-optimal forces and joint torques, and the verification, then draws the grasp (matplotlib).
+optimal forces and joint torques, and the verification, then draws the grasp (matplotlib) to
+``OUT/SCENE.png`` (default ``OUT = results/mujoco_hand`` under the current directory).
+Exit 0 when MuJoCo holds the object, 1 when it slips.
 """
 
 from __future__ import annotations
@@ -112,10 +114,18 @@ def draw(sc, sol, path):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser()
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scene", nargs="?", default=str(ROOT / "examples/hands/hand16_box.xml"))
-    ap.add_argument("--out", default="hand_grasp.png")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results", "mujoco_hand"),
+        metavar="DIR",
+        help="folder for the files this example writes (default: %(default)s)",
+    )
     args = ap.parse_args(argv)
+    if args.out.suffix.lower() == ".png":  # the old form took a picture path
+        ap.error(f"--out takes a folder (SCENE.png is written in it), got {args.out}")
     hand = load_hand(args.scene)  # 1. the hand: joints, limits, actuator torque limits
     print(hand.describe())
     q = hand.model.key_qpos[0][hand.qpos_adr]  # posture from the keyframe
@@ -126,8 +136,10 @@ def main(argv=None) -> int:
     print(f"joint torques {np.round(sol.joint_torques, 4)} N·m")
     res = gf.verify(sc, sol)  # 4. MuJoCo: held with a 5 % squeeze? hold factor?
     print(res.summary())
-    draw(sc, sol, args.out)  # 5. picture
-    print(f"wrote {args.out}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    picture = args.out / f"{Path(args.scene).stem}.png"
+    draw(sc, sol, picture)  # 5. picture
+    print(f"wrote {picture}")
     return 0 if res.held else 1
 
 

@@ -1,10 +1,12 @@
 """Write the two example hands of graspforce.mujoco and their grasp scenes (MJCF).
 
-Run from the repository root: ``python examples/hands/build_hands.py``. It writes, next to
-this script, one scene per hand and object (hand + free object + keyframe ``grasp`` with a
+Run: ``python examples/hands/build_hands.py [--out DIR]``. It writes to DIR (default
+``results/hands`` under the current directory) one scene per hand and object (hand + free object + keyframe ``grasp`` with a
 posture whose fingertip spheres touch the object), postures found by inverse kinematics of
 the fingertip centres with MuJoCo's own forward kinematics (scipy least squares within the
-joint limits). No meshes, no downloads.
+joint limits). No meshes, no downloads. The scenes tracked in ``examples/hands/`` are this
+script's output: regenerate them on purpose, from the repository root, with
+``python examples/hands/build_hands.py --out examples/hands``.
 
 * ``gripper3_*.xml``: a three-finger, nine-joint gripper of this project: a palm disc with
   one finger at x = +45 mm and two at x = -45 mm (y = ±25 mm), each finger three hinges
@@ -30,14 +32,12 @@ joint limits). No meshes, no downloads.
 
 from __future__ import annotations
 
-import os
+import argparse
+from pathlib import Path
 
 import mujoco
 import numpy as np
 from scipy.optimize import least_squares
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-
 
 def _v(x) -> str:
     return " ".join(f"{float(v):.10g}" for v in np.atleast_1d(x))
@@ -239,18 +239,37 @@ def _ik(m, targets):
     return qpos
 
 
-def build(name, spec):
+def build(name, spec, out: Path):
+    """Write ``out/NAME_OBJECT.xml`` for every object of the hand ``spec``."""
     body, acts, targets, gravity, _ = spec
     for obj, (geom, pos, tips) in targets.items():
         model = f"{name}_{obj}"
         m = mujoco.MjModel.from_xml_string(_scene(model, body, acts, geom, pos, gravity))
         qpos = _ik(m, tips)
-        path = os.path.join(HERE, f"{model}.xml")
-        with open(path, "w") as f:
-            f.write(_scene(model, body, acts, geom, pos, gravity, qpos))
-        print("wrote", os.path.relpath(path))
+        path = out / f"{model}.xml"
+        path.write_text(_scene(model, body, acts, geom, pos, gravity, qpos))
+        print(f"wrote {path}")
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=Path("results", "hands"),
+        metavar="DIR",
+        help="folder for the scenes (default: %(default)s; --out examples/hands "
+        "regenerates the tracked example scenes)",
+    )
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> None:
+    out = parse_args(argv).out
+    out.mkdir(parents=True, exist_ok=True)
+    build("gripper3", gripper(), out)
+    build("hand16", hand16(), out)
 
 
 if __name__ == "__main__":
-    build("gripper3", gripper())
-    build("hand16", hand16())
+    main()
