@@ -1,12 +1,14 @@
 """Write the two example hands of graspforce.mujoco and their grasp scenes (MJCF).
 
 Run: ``python examples/hands/build_hands.py [--out DIR]``. It writes to DIR (default
-``results/hands`` under the current directory) one scene per hand and object (hand + free object + keyframe ``grasp`` with a
-posture whose fingertip spheres touch the object), postures found by inverse kinematics of
-the fingertip centres with MuJoCo's own forward kinematics (scipy least squares within the
-joint limits). No meshes, no downloads. The scenes tracked in ``examples/hands/`` are this
-script's output: regenerate them on purpose, from the repository root, with
-``python examples/hands/build_hands.py --out examples/hands``.
+``results/hands`` under the current directory) one scene per hand and object (hand + free
+object + keyframe ``grasp`` with a posture whose fingertip spheres touch the object),
+postures found by inverse kinematics of the fingertip centres with MuJoCo's own forward
+kinematics (scipy least squares within the joint limits). No meshes, no downloads. The
+scenes tracked in ``examples/hands/`` are this script's output: regenerate them on purpose,
+from the repository root, with
+
+    python examples/hands/build_hands.py --out examples/hands
 
 * ``gripper3_*.xml``: a three-finger, nine-joint gripper of this project: a palm disc with
   one finger at x = +45 mm and two at x = -45 mm (y = ±25 mm), each finger three hinges
@@ -38,6 +40,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 from scipy.optimize import least_squares
+
 
 def _v(x) -> str:
     return " ".join(f"{float(v):.10g}" for v in np.atleast_1d(x))

@@ -13,12 +13,21 @@ result never depends on which executor ran it or in which order chunks finished.
 An :class:`Executor` used as a context manager keeps its pool (or Dask client) for several
 rounds of :meth:`Executor.map` (a sequential Monte Carlo stopping rule); :func:`map_chunks`
 is the one-round shorthand.
+
+A ``warmup`` callable runs once in every worker process before its first chunk: numba
+compiles a kernel on its first use after an install (a minute or more), and a first chunk
+that paid for it made the progress bar's time estimate hours long (``study --quick`` sat at
+"1 %" with an estimate of 2.5 h).  Local workers run it as their pool initializer, so no
+worker can take a chunk before it; the bar shows it as its own phase ("compiling", workers
+ready out of n) and its time estimate starts when every worker is ready.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any, TypeVar
 
 from .checks import check_int
@@ -58,28 +67,82 @@ def _weights(weights: Sequence[float] | None, n: int) -> list[float]:
     return w
 
 
-def _worker_init() -> None:
+#: the progress line while the workers warm up (numba compiles, or loads its on-disk cache)
+WARMUP_FORMAT = "{desc}: {n}/{total} workers ready [{elapsed}]"
+
+
+def _warmup_bar(total: int, desc: str | None, enabled: bool):
+    from tqdm.auto import tqdm
+
+    label = f"{desc or 'work'}: compiling (numba; cached after the first run)"
+    return tqdm(total=total, desc=label, bar_format=WARMUP_FORMAT, disable=not enabled,
+                leave=False)  # fmt: skip
+
+
+@contextmanager
+def _ticking(bar, every: float = 1.0) -> Iterator[None]:
+    """Redraw ``bar`` every ``every`` seconds meanwhile, so that its elapsed time runs while
+    nothing finishes (a compile of a minute)."""
+    stop = threading.Event()
+
+    def tick() -> None:
+        while not stop.wait(every):
+            bar.refresh()
+
+    thread = threading.Thread(target=tick, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
+def _run_warmup(warmup: Callable[[], Any] | None) -> None:
+    """``warmup()``, its failures ignored: it only moves work ahead (a compile), and the
+    chunks meet and report any real error themselves."""
+    if warmup is not None:
+        try:
+            warmup()
+        except Exception:  # never break a pool over a warm-up
+            pass
+
+
+def _worker_init(warmup: Callable[[], Any] | None = None, ready: Any = None) -> None:
+    """A local worker's start: one BLAS thread, the warm-up, then its pid on ``ready``."""
     from .threads import limit_blas_threads
 
     limit_blas_threads(1)
+    _run_warmup(warmup)
+    if ready is not None:
+        ready.put(os.getpid())
 
 
 class Executor:
     """Where chunks run: this process, ``workers`` local processes, or a Dask ``scheduler``.
 
-    ``timeout`` [s] bounds the wait for a Dask scheduler to answer.  Use as a context
-    manager to keep the pool or client across rounds; without one, each :meth:`map` starts
-    and stops its own.
+    ``timeout`` [s] bounds the wait for a Dask scheduler to answer.  ``warmup``: a picklable
+    callable without arguments every worker runs once before its first chunk (module
+    docstring).  Use as a context manager to keep the pool or client across rounds; without
+    one, each :meth:`map` starts and stops its own.
     """
 
     def __init__(
-        self, workers: int = 1, scheduler: str | None = None, timeout: float = 10.0
+        self,
+        workers: int = 1,
+        scheduler: str | None = None,
+        timeout: float = 10.0,
+        warmup: Callable[[], Any] | None = None,
     ) -> None:
         self.scheduler = scheduler
         self.workers = 1 if scheduler is not None else check_workers(workers)
         self.timeout = timeout
+        self.warmup = warmup
         self._pool: Any = None
+        self._ready: Any = None  # the pool's queue of "warmed up" pids
+        self._n_ready = 0  # how many of the kept pool's workers have said so
         self._client: Any = None
+        self._warmed = False  # this process (in-process runs) or the Dask workers
 
     @property
     def description(self) -> str:
@@ -93,24 +156,31 @@ class Executor:
         if self.scheduler is not None:
             self._client = self._connect()
         elif self.workers > 1:
-            self._pool = self._start_pool(self.workers)
+            self._pool, self._ready = self._start_pool(self.workers, self.warmup)
         return self
 
     def __exit__(self, *exc: object) -> None:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+            self._pool = self._ready = None
+            self._n_ready = 0
         if self._client is not None:
             self._client.close()
             self._client = None
 
     @staticmethod
-    def _start_pool(workers: int):
+    def _start_pool(workers: int, warmup: Callable[[], Any] | None = None):
+        """A pool of ``workers`` spawned processes and the queue their warm-ups report on."""
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
 
         ctx = mp.get_context("spawn")
-        return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init)
+        ready = ctx.Queue() if warmup is not None else None
+        pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=ctx, initializer=_worker_init,
+            initargs=(warmup, ready),
+        )  # fmt: skip
+        return pool, ready
 
     def _connect(self):
         try:
@@ -134,50 +204,107 @@ class Executor:
         weights: Sequence[float] | None = None,
     ) -> list[R]:
         """``[fn(c) for c in chunks]``, computed here, in chunk order. ``weights``: the
-        expected relative cost of each chunk, for the progress bar and its time estimate."""
+        expected relative cost of each chunk, for the progress bar and its time estimate
+        (made when the chunks start, after the warm-up)."""
         chunks = list(chunks)
         w = _weights(weights, len(chunks))
-        bar = _progress(sum(w) if weights is not None else len(chunks), desc, progress,
-                        weighted=weights is not None)  # fmt: skip
-        with bar:
-            if self.scheduler is not None:
-                if self._client is not None:
-                    return self._map_dask(self._client, fn, chunks, bar, w)
-                with self:
-                    return self._map_dask(self._client, fn, chunks, bar, w)
-            if self.workers == 1 or len(chunks) <= 1:
-                out = []
+
+        def bar():
+            return _progress(sum(w) if weights is not None else len(chunks), desc, progress,
+                             weighted=weights is not None)  # fmt: skip
+
+        if self.scheduler is not None:
+            if self._client is not None:
+                return self._map_dask(self._client, fn, chunks, bar, w, desc, progress)
+            with self:
+                return self._map_dask(self._client, fn, chunks, bar, w, desc, progress)
+        if self.workers == 1 or len(chunks) <= 1:
+            self._warm_here(desc, progress)
+            out = []
+            with bar() as b:
                 for c, wc in zip(chunks, w):
                     out.append(fn(c))
-                    bar.update(wc)
-                return out
-            if self._pool is not None:
-                return self._map_pool(self._pool, fn, chunks, bar, w)
-            with self._start_pool(min(self.workers, len(chunks))) as pool:
-                return self._map_pool(pool, fn, chunks, bar, w)
+                    b.update(wc)
+            return out
+        if self._pool is not None:
+            return self._map_pool(
+                self._pool, self._ready, self.workers, fn, chunks, bar, w, desc, progress
+            )
+        n = min(self.workers, len(chunks))
+        pool, ready = self._start_pool(n, self.warmup)
+        try:
+            with pool:
+                return self._map_pool(pool, ready, n, fn, chunks, bar, w, desc, progress)
+        finally:
+            self._n_ready = 0  # this pool's workers are gone
 
-    @staticmethod
-    def _map_pool(pool, fn, chunks, bar, w) -> list[Any]:
+    def _warm_here(self, desc: str | None, progress: bool) -> None:
+        """The warm-up in this process, once per executor, under the "compiling" bar."""
+        if self.warmup is None or self._warmed:
+            return
+        with _warmup_bar(1, desc, progress) as b, _ticking(b):
+            _run_warmup(self.warmup)
+            b.update(1)
+            b.refresh()  # "1/1 ready" is drawn, however fast (update redraws at most every 0.1 s)
+        self._warmed = True
+
+    def _wait_ready(self, ready, n: int, futures, desc: str | None, progress: bool) -> None:
+        """Under the "compiling" bar, until ``n`` workers have warmed up (each puts its pid on
+        ``ready`` once; submitting the chunks spawns them), or every chunk is done, or one
+        has failed (a broken pool: its error is raised when the results are collected)."""
+        import queue
+
+        if self._n_ready >= n:
+            return  # a kept pool's workers warmed up in an earlier round
+        with _warmup_bar(n, desc, progress) as b, _ticking(b):
+            b.update(self._n_ready)
+            while self._n_ready < n:
+                try:
+                    ready.get(timeout=0.5)
+                except queue.Empty:
+                    if all(f.done() for f in futures) or any(
+                        f.done() and f.exception() is not None for f in futures
+                    ):
+                        return
+                    continue
+                self._n_ready += 1
+                b.update(1)
+                b.refresh()
+
+    def _map_pool(self, pool, ready, n, fn, chunks, bar, w, desc, progress) -> list[Any]:
+        """The chunks on ``pool`` (``n`` workers), the warm-up phase first (``ready``)."""
         from concurrent.futures import as_completed
 
         results: list[Any] = [None] * len(chunks)
         futures = {pool.submit(fn, c): i for i, c in enumerate(chunks)}
-        for fut in as_completed(futures):
-            results[futures[fut]] = fut.result()
-            bar.update(w[futures[fut]])
+        if ready is not None:
+            # the pool spawns one worker per chunk submitted, up to its size
+            self._wait_ready(ready, min(n, len(chunks)), futures, desc, progress)
+        with bar() as b:
+            for fut in as_completed(futures):
+                results[futures[fut]] = fut.result()
+                b.update(w[futures[fut]])
         return results
 
-    @staticmethod
-    def _map_dask(client, fn, chunks, bar, w) -> list[Any]:
+    def _map_dask(self, client, fn, chunks, bar, w, desc, progress) -> list[Any]:
         from distributed import as_completed
 
-        futures = client.map(fn, chunks, pure=False)
-        index = {f.key: i for i, f in enumerate(futures)}
+        if self.warmup is not None and not self._warmed:
+            # client.run: once in every worker process the cluster has now
+            n = max(1, len(client.scheduler_info().get("workers", {})))
+            with _warmup_bar(n, desc, progress) as b, _ticking(b):
+                client.run(_run_warmup, self.warmup)
+                b.update(n)
+                b.refresh()
+            self._warmed = True
         results: list[Any] = [None] * len(chunks)
-        # the client is not the default one: tell as_completed which loop to use
-        for fut in as_completed(futures, loop=client.loop):
-            results[index[fut.key]] = fut.result()
-            bar.update(w[index[fut.key]])
+        with bar() as b:
+            futures = client.map(fn, chunks, pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            # the client is not the default one: tell as_completed which loop to use
+            for fut in as_completed(futures, loop=client.loop):
+                results[index[fut.key]] = fut.result()
+                b.update(w[index[fut.key]])
         return results
 
 
@@ -191,9 +318,10 @@ def map_chunks(
     progress: bool = True,
     timeout: float = 10.0,
     weights: Sequence[float] | None = None,
+    warmup: Callable[[], Any] | None = None,
 ) -> list[R]:
     """One round: ``[fn(c) for c in chunks]`` on a fresh :class:`Executor`, in chunk order
-    (``weights``: see :meth:`Executor.map`)."""
-    return Executor(workers, scheduler, timeout).map(
+    (``weights``: see :meth:`Executor.map`; ``warmup``: see :class:`Executor`)."""
+    return Executor(workers, scheduler, timeout, warmup).map(
         fn, chunks, desc=desc, progress=progress, weights=weights
     )

@@ -47,6 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # command not part of this build
             raise
         p = module.add_parser(sub)
+        p.add_argument(
+            "-q", "--quiet", action="store_true", help="no status lines on stderr while it works"
+        )
         p.set_defaults(_run=module.run)
     return parser
 
@@ -55,6 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from ..threads import limit_blas_threads
+    from .common import set_quiet
+
+    set_quiet(args.quiet)
 
     limit_blas_threads(1)
     try:

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .common import dump_json, resolve_target
+from .common import dump_json, resolve_target, status
 
 _DIRS = 18
 
@@ -130,6 +130,7 @@ def run(args: argparse.Namespace) -> int:
     if not (np.isfinite(args.rtol) and 0 < args.rtol < 1):
         raise InputError(f"--rtol must be a number in (0, 1), got {args.rtol}")
     target = resolve_target(args.grasp, model=args.model)
+    status(f"computing the extra load held along Table 2's {_DIRS} directions and epsilon")
     a = analyse(target, args.rtol)
     print(dump_json(a) if args.json else _text(a))
     return 0 if a["base_feasible"] else 1

@@ -1,8 +1,10 @@
-"""Shared helpers of the sub-commands: resolving a grasp argument, printing a solution."""
+"""Shared helpers of the sub-commands: resolving a grasp argument, printing a solution,
+saying on stderr what a slow step is doing."""
 
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,9 +21,64 @@ __all__ = [
     "Target",
     "resolve_target",
     "segments_arg",
+    "set_quiet",
     "solution_json",
     "solution_text",
+    "solving",
+    "status",
 ]
+
+# ------------------------------------------------------------------ status lines
+_quiet = False
+
+
+def set_quiet(quiet: bool) -> None:
+    """``-q/--quiet``: no status lines (errors, and stdout, are unchanged)."""
+    global _quiet
+    _quiet = bool(quiet)
+
+
+def status(message: str) -> None:
+    """One line on stderr before a step that takes more than about a second:
+    ``graspforce: MESSAGE ...``.  Never on stdout, which stays the command's output (pure
+    JSON with ``--json``)."""
+    if not _quiet:
+        print(f"graspforce: {message} ...", file=sys.stderr, flush=True)
+
+
+#: methods whose first use after an install compiles with numba (about a minute each; numba
+#: caches the machine code on disk, later processes load it in about a second)
+COMPILED = {
+    "nonlinear": "its interior-point loop",
+    "realtime": "the real-time kernel",
+    "rnn": "its output layer",
+}
+
+
+def compile_note(methods: list[str] | tuple[str, ...]) -> str:
+    """``" (first use after an install compiles numba: ...)"`` when one of ``methods`` is
+    compiled (:data:`COMPILED`), else ``""``."""
+    which = [m for m in methods if m in COMPILED]
+    if not which:
+        return ""
+    return (
+        f" (the first use of {' and '.join(which)} after an install compiles numba, about "
+        "a minute; 'graspforce warmup' does it ahead)"
+    )
+
+
+#: ``linear`` with at least this many cone segments takes over a second (see MAX_SEGMENTS)
+SLOW_SEGMENTS = 2_000
+
+
+def solving(method: str, options: dict[str, Any] | None = None) -> None:
+    """The status line before a solve that can take more than a second: a compiled method
+    (:data:`COMPILED`: a numba compile, or its cache load) or a large LP; nothing for the
+    others (milliseconds)."""
+    segments = (options or {}).get("segments") or 0
+    if method in COMPILED or segments >= SLOW_SEGMENTS:
+        status(f"solving with {method}{compile_note([method])}")
+
 
 @dataclass
 class Target:
@@ -43,6 +100,7 @@ def resolve_target(arg: str, model: str = "hard") -> Target:
         return Target(gf.problem, gf.wrench, gf.name, gf.method)
     from .. import scenarios
 
+    status(f"building the {source.name} scenario (hand posture by inverse kinematics)")
     sc = scenarios.paper_grasp(source.name, model=source.model)
     return Target(
         sc.problem, np.asarray(sc.weight, float), f"{source.name} ({source.model})", None, sc

@@ -7,7 +7,7 @@ import json
 import math
 
 from ..errors import InputError
-from .common import MAX_SEGMENTS, resolve_target, segments_arg
+from .common import MAX_SEGMENTS, compile_note, resolve_target, segments_arg, status
 
 
 def _segments(text: str) -> tuple[int, ...]:
@@ -56,6 +56,10 @@ def run(args: argparse.Namespace) -> int:
     methods = None if args.methods is None else [m.strip() for m in args.methods.split(",")]
     if methods is not None and not all(methods):
         raise InputError("--methods must be a comma-separated list of method names")
+    from ..solvers import methods as available
+
+    chosen = methods or list(available())
+    status(f"solving with {len(chosen)} methods, {args.repeat} times each{compile_note(chosen)}")
     table = compare(
         target.problem, target.wrench, methods=methods, segments=args.segments, repeat=args.repeat
     )

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import InputError
-from .common import resolve_target
+from .common import resolve_target, status
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -35,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
         )
     from ..mujoco.mjcf import export
 
+    status(f"writing the MJCF scene {out}")
     export(target.scenario, out)
     print(f"wrote {out} ({target.name}, {len(target.scenario.contacts)} contacts)")
     return 0

@@ -29,15 +29,19 @@ def run(args: argparse.Namespace) -> int:
 
     from ..report import write_report
     from ..study.rows import read_metadata, read_rows
+    from .common import status
 
+    status(f"reading the result rows of {args.results}")
     rows = read_rows(args.results)
     src = Path(args.results)
     out = args.out or (src if src.is_dir() else src.parent)
     meta = read_metadata(args.results)
+    status(f"writing the report's tables and figures to {out}")
     path = write_report(rows, out, meta)
     print(f"report written to {path} ({len(rows)} rows)")
     if args.html:
         from ..report.interactive import write_html_report
 
+        status(f"writing the interactive report to {out}")
         print(f"interactive report written to {write_html_report(rows, out, meta)}")
     return 0

@@ -7,6 +7,7 @@ import argparse
 import os
 
 from ..errors import InputError
+from .common import compile_note, status
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -89,6 +90,15 @@ def run(args: argparse.Namespace) -> int:
     for m in methods:
         parse_method(m)  # unknown names fail here, before any sampling
     ensure_writable_dir(args.out)  # and an unwritable --out too
+    grasps = ", ".join(sources) if sources else "the paper's grasps, hard and soft"
+    draws = (
+        f"{args.samples} samples each"
+        if args.rel_halfwidth is None
+        else f"samples until the CI half-width is {args.rel_halfwidth:g} p_f "
+        f"(at most {args.max_samples})"
+    )
+    compiled = compile_note([parse_method(m)[0] for m in methods])
+    status(f"planning {grasps} with {', '.join(methods)}, then drawing {draws}{compiled}")
     result = robustness(
         sources,
         method=methods,
@@ -105,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         mu_cv=args.mu_cv,
         progress=not args.no_progress,
     )
+    status(f"writing the rows, tables and figures to {args.out}")
     paths = result.to_parquet(args.out)
     md = write_report(result, args.out)
     print(f"rows: {paths['robustness']} ({len(result.samples)} rows)")

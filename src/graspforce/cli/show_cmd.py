@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..solvers import methods, solve
-from .common import resolve_target
+from .common import resolve_target, solving, status
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -51,23 +51,28 @@ def _check_outputs(args) -> tuple[Path | None, Path | None]:
 def run(args: argparse.Namespace) -> int:
     out, html = _check_outputs(args)
     target = resolve_target(args.grasp, model=args.model)
-    sol = None if args.no_solve else solve(target.problem, target.wrench, method=args.method)
+    sol = None
+    if not args.no_solve:
+        solving(args.method)
+        sol = solve(target.problem, target.wrench, method=args.method)
     from .. import viz
 
     written = []
     if out is not None:
+        status(f"rendering {out}")
         if target.scenario is not None:
             viz.draw_scenario(target.scenario, sol, out)
         else:
             viz.draw_problem(target.problem, sol, out, title=target.name)
         written.append(str(out))
     if html is not None:
+        status(f"writing the interactive page {html}")
         if target.scenario is not None:
             fig = viz.scenario_figure(target.scenario, sol)
         else:
             fig = viz.problem_figure(target.problem, sol, title=target.name)
         viz.write_html(fig, html)
         written.append(str(html))
-    status = "" if sol is None else f" ({args.method}: {sol.status})"
-    print(f"wrote {' and '.join(written)}{status}")
+    outcome = "" if sol is None else f" ({args.method}: {sol.status})"
+    print(f"wrote {' and '.join(written)}{outcome}")
     return 0 if sol is None or sol.found else 1

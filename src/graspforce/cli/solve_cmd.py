@@ -13,6 +13,7 @@ from .common import (
     segments_arg,
     solution_json,
     solution_text,
+    solving,
 )
 
 
@@ -45,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
         if method != "linear":
             raise InputError("--segments applies only to --method linear")
         options["segments"] = args.segments
+    solving(method, options)
     sol = solve(target.problem, target.wrench, method=method, **options)
     if args.json:
         print(dump_json(solution_json(sol, target.name)))

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..solvers import methods, solve
-from .common import resolve_target
+from .common import resolve_target, solving, status
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -109,6 +109,7 @@ def run(args: argparse.Namespace) -> int:
     if not (np.isfinite(args.squeeze) and args.squeeze >= 0):
         raise InputError(f"--squeeze must be a finite number >= 0, got {args.squeeze}")
     if Path(args.grasp).suffix.lower() in (".xml", ".urdf", ".mjcf"):
+        status(f"loading {args.grasp} and finding its contacts (MuJoCo)")
         sc = _scene(args)
         subject, wrench, name = sc, sc.weight, sc.name
     else:
@@ -116,6 +117,7 @@ def run(args: argparse.Namespace) -> int:
         subject = target.scenario if target.scenario is not None else target.problem
         wrench, name = target.wrench, target.name
     problem = subject if not hasattr(subject, "problem") else subject.problem
+    solving(args.method)
     sol = solve(problem, wrench, method=args.method)
     if not sol.found:
         print(f"{name}: {args.method} found no forces ({sol.status}); nothing to verify")
@@ -123,6 +125,8 @@ def run(args: argparse.Namespace) -> int:
     from ..mujoco.physics import verify
 
     settings = {} if args.duration is None else {"duration": args.duration}
+    search = "" if args.no_hold_factor else ", then the hold-factor search (a few more runs)"
+    status(f"simulating the grasp in MuJoCo at squeeze {args.squeeze:g}{search}")
     res = verify(
         subject,
         sol,

@@ -18,6 +18,7 @@ settings give equal rows (``solve_time`` aside).
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib
 import os
 import platform
@@ -56,6 +57,7 @@ __all__ = [
     "load_provider",
     "run_study",
     "solve_chunk",
+    "warm_up",
 ]
 
 RESULTS_FILE = "results.parquet"
@@ -261,6 +263,41 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
     return cols
 
 
+def warm_up(variants: tuple[Variant, ...]) -> float:
+    """Set up and run every method variant once on a small grasp; returns the seconds taken.
+
+    Each study worker runs this before its first chunk (:meth:`graspforce.parallel.Executor.map`'s
+    ``warmup``): a method that numba compiles on first use (``nonlinear``'s interior-point
+    loop: ~70 s after an install, then a cache load) compiles here, under the progress bar's
+    "compiling" phase, instead of inside a chunk whose time the bar's estimate would
+    extrapolate.  Two hard contacts and one soft one (the types every grasp uses), a torque
+    row, a load it holds.  The methods' own one-line compile notices are silenced (the bar
+    says it).  A failure here is left to the chunks, which report it as rows.
+    """
+    import io
+
+    from ..contact import Contact
+    from ..grasp import Grasp
+    from ..problem import ForceProblem
+    from ..solvers import get_solver
+
+    start = time.perf_counter()
+    contacts = [
+        Contact([0.0, -0.02, 0.0], [0.0, 1.0, 0.0], mu=0.8),
+        Contact([0.0, 0.02, 0.0], [0.0, -1.0, 0.0], mu=0.8, model="soft", torsion=0.005),
+        Contact([0.02, 0.0, 0.0], [-1.0, 0.0, 0.0], mu=0.8),
+    ]
+    jac = np.eye(10)[:, :3]
+    problem = ForceProblem(
+        Grasp(contacts), jacobian=jac, torque_lower=-5 * np.ones(3), torque_upper=5 * np.ones(3)
+    )
+    with contextlib.redirect_stderr(io.StringIO()):
+        for v in variants:
+            with contextlib.suppress(GraspForceError):
+                get_solver(problem, v.method, **v.options).solve([0, 0, -1.0, 0, 0, 0])
+    return time.perf_counter() - start
+
+
 # ------------------------------------------------------------------ driver
 def build_chunks(grid: StudyGrid) -> list[Chunk]:
     """The grid's chunks in grid order (grasp, model, variant, direction)."""
@@ -400,6 +437,7 @@ def run_study(
             progress=progress,
             timeout=scheduler_timeout,
             weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
+            warmup=functools.partial(warm_up, tuple({c.variant: None for c in work})),
         )
     wall = time.perf_counter() - t0
     parts: list[Any] = [None] * len(work)
