@@ -47,12 +47,8 @@ def status(message: str) -> None:
 
 
 #: methods whose first use after an install compiles with numba (about a minute each; numba
-#: caches the machine code on disk, later processes load it in about a second)
-COMPILED = {
-    "nonlinear": "its interior-point loop",
-    "realtime": "the real-time kernel",
-    "rnn": "its output layer",
-}
+#: caches the machine code on disk, later processes load it in one to two seconds)
+COMPILED = ("nonlinear", "realtime")
 
 
 def compile_note(methods: list[str] | tuple[str, ...]) -> str:
@@ -67,8 +63,9 @@ def compile_note(methods: list[str] | tuple[str, ...]) -> str:
     )
 
 
-#: ``linear`` with at least this many cone segments takes over a second (see MAX_SEGMENTS)
-SLOW_SEGMENTS = 2_000
+#: ``linear`` with this many cone segments takes about a second on the 15-contact cylinder
+#: (MAX_SEGMENTS' measurements: the LP grows linearly with the segments)
+SLOW_SEGMENTS = 3_000
 
 
 def solving(method: str, options: dict[str, Any] | None = None) -> None:
