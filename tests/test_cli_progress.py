@@ -143,21 +143,22 @@ def test_study_bar_compiles_first_then_estimates(capsys):
     result = run_study(grid, None, workers=1, progress=True)
     assert result.n_rows == 8
     err = capsys.readouterr().err
-    assert "study: compiling (numba; cached after the first run): 0/1 workers ready" in err
-    assert "study: compiling (numba; cached after the first run): 1/1 workers ready" in err
+    phase = "study: compiling (numba; cached after the first run), setting up the grasps: "
+    assert phase + "0/1 workers ready" in err and phase + "1/1 workers ready" in err
     # the solves' bar (with its time estimate) is drawn only once the warm-up is done
     assert err.index("1/1 workers ready") < err.index("of the expected work")
 
 
-def test_study_warm_up_runs_every_variant_on_a_small_grasp():
-    from graspforce.study.grid import Variant
-    from graspforce.study.run import warm_up
-
-    seconds = warm_up((Variant("socp"), Variant("linear", 4), Variant("nonlinear")))
-    assert seconds >= 0
+def test_study_warm_up_compiles_and_sets_up_the_grasps():
     from graspforce.solvers import _ipm_kernel
+    from graspforce.study.grid import DEFAULT_SCENARIOS, Variant
+    from graspforce.study.run import _cache, warm_up
 
+    setup = (DEFAULT_SCENARIOS, "tip", "soft", 3)
+    warm_up((Variant("socp"), Variant("linear", 4), Variant("nonlinear")), (setup,))
     assert _ipm_kernel._ready  # nonlinear's numba loop is compiled (or loaded) now
+    W, mags = _cache()[("loads", *setup)]  # the chunks of this thread find the tip set up
+    assert W.shape == (18, 3, 6) and mags.shape == (18, 3)
 
 
 @pytest.mark.parametrize("argv", [["warmup", "--help"], ["solve", "--help"]])

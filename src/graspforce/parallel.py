@@ -71,12 +71,15 @@ def _weights(weights: Sequence[float] | None, n: int) -> list[float]:
 WARMUP_FORMAT = "{desc}: {n}/{total} workers ready [{elapsed}]"
 
 
-def _warmup_bar(total: int, desc: str | None, enabled: bool):
+#: what the warm-up phase says it does, unless the caller says better
+WARMUP_LABEL = "compiling (numba; cached after the first run)"
+
+
+def _warmup_bar(total: int, desc: str | None, enabled: bool, label: str = WARMUP_LABEL):
     from tqdm.auto import tqdm
 
-    label = f"{desc or 'work'}: compiling (numba; cached after the first run)"
-    return tqdm(total=total, desc=label, bar_format=WARMUP_FORMAT, disable=not enabled,
-                leave=False)  # fmt: skip
+    return tqdm(total=total, desc=f"{desc or 'work'}: {label}", bar_format=WARMUP_FORMAT,
+                disable=not enabled, leave=False)  # fmt: skip
 
 
 @contextmanager
@@ -123,8 +126,9 @@ class Executor:
 
     ``timeout`` [s] bounds the wait for a Dask scheduler to answer.  ``warmup``: a picklable
     callable without arguments every worker runs once before its first chunk (module
-    docstring).  Use as a context manager to keep the pool or client across rounds; without
-    one, each :meth:`map` starts and stops its own.
+    docstring); ``warmup_label`` says on the bar what it does.  Use as a context manager to
+    keep the pool or client across rounds; without one, each :meth:`map` starts and stops
+    its own.
     """
 
     def __init__(
@@ -133,11 +137,13 @@ class Executor:
         scheduler: str | None = None,
         timeout: float = 10.0,
         warmup: Callable[[], Any] | None = None,
+        warmup_label: str = WARMUP_LABEL,
     ) -> None:
         self.scheduler = scheduler
         self.workers = 1 if scheduler is not None else check_workers(workers)
         self.timeout = timeout
         self.warmup = warmup
+        self.warmup_label = warmup_label
         self._pool: Any = None
         self._ready: Any = None  # the pool's queue of "warmed up" pids
         self._n_ready = 0  # how many of the kept pool's workers have said so
@@ -242,7 +248,7 @@ class Executor:
         """The warm-up in this process, once per executor, under the "compiling" bar."""
         if self.warmup is None or self._warmed:
             return
-        with _warmup_bar(1, desc, progress) as b, _ticking(b):
+        with _warmup_bar(1, desc, progress, self.warmup_label) as b, _ticking(b):
             _run_warmup(self.warmup)
             b.update(1)
             b.refresh()  # "1/1 ready" is drawn, however fast (update redraws at most every 0.1 s)
@@ -256,7 +262,7 @@ class Executor:
 
         if self._n_ready >= n:
             return  # a kept pool's workers warmed up in an earlier round
-        with _warmup_bar(n, desc, progress) as b, _ticking(b):
+        with _warmup_bar(n, desc, progress, self.warmup_label) as b, _ticking(b):
             b.update(self._n_ready)
             while self._n_ready < n:
                 try:
@@ -292,7 +298,7 @@ class Executor:
         if self.warmup is not None and not self._warmed:
             # client.run: once in every worker process the cluster has now
             n = max(1, len(client.scheduler_info().get("workers", {})))
-            with _warmup_bar(n, desc, progress) as b, _ticking(b):
+            with _warmup_bar(n, desc, progress, self.warmup_label) as b, _ticking(b):
                 client.run(_run_warmup, self.warmup)
                 b.update(n)
                 b.refresh()
@@ -319,9 +325,11 @@ def map_chunks(
     timeout: float = 10.0,
     weights: Sequence[float] | None = None,
     warmup: Callable[[], Any] | None = None,
+    warmup_label: str = WARMUP_LABEL,
 ) -> list[R]:
     """One round: ``[fn(c) for c in chunks]`` on a fresh :class:`Executor`, in chunk order
-    (``weights``: see :meth:`Executor.map`; ``warmup``: see :class:`Executor`)."""
-    return Executor(workers, scheduler, timeout, warmup).map(
+    (``weights``: see :meth:`Executor.map`; ``warmup``, ``warmup_label``: see
+    :class:`Executor`)."""
+    return Executor(workers, scheduler, timeout, warmup, warmup_label).map(
         fn, chunks, desc=desc, progress=progress, weights=weights
     )

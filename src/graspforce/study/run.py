@@ -35,7 +35,7 @@ import numpy as np
 from .. import __version__
 from ..atomic import ensure_writable_dir
 from ..errors import GraspForceError, InputError
-from ..parallel import check_workers, map_chunks
+from ..parallel import WARMUP_LABEL, check_workers, map_chunks
 from .grid import (
     DEFAULT_MAGNITUDES,
     GRASPS,
@@ -263,8 +263,12 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
     return cols
 
 
-def warm_up(variants: tuple[Variant, ...]) -> float:
-    """Set up and run every method variant once on a small grasp; returns the seconds taken.
+def warm_up(
+    variants: tuple[Variant, ...], setups: tuple[tuple[str, str, str, int], ...] = ()
+) -> float:
+    """Set up and run every method variant once on a small grasp, and set up the study's
+    scenarios ``setups`` ((provider, grasp, model, n_magnitudes) each: inverse kinematics
+    and loads, cached for this thread's chunks); returns the seconds taken.
 
     Each study worker runs this before its first chunk (:meth:`graspforce.parallel.Executor.map`'s
     ``warmup``): a method that numba compiles on first use (``nonlinear``'s interior-point
@@ -272,7 +276,9 @@ def warm_up(variants: tuple[Variant, ...]) -> float:
     "compiling" phase, instead of inside a chunk whose time the bar's estimate would
     extrapolate.  Two hard contacts and one soft one (the types every grasp uses), a torque
     row, a load it holds.  The methods' own one-line compile notices are silenced (the bar
-    says it).  A failure here is left to the chunks, which report it as rows.
+    says it).  A failure here is left to the chunks, which report it as rows.  The set-ups
+    are for a study in this process only: local workers share theirs (study/share.py), each
+    grasp set up by one of them inside its first chunk.
     """
     import io
 
@@ -295,6 +301,9 @@ def warm_up(variants: tuple[Variant, ...]) -> float:
         for v in variants:
             with contextlib.suppress(GraspForceError):
                 get_solver(problem, v.method, **v.options).solve([0, 0, -1.0, 0, 0, 0])
+    for setup in setups:
+        with contextlib.suppress(GraspForceError):
+            _loads(*setup)
     return time.perf_counter() - start
 
 
@@ -425,6 +434,11 @@ def run_study(
     perm = _schedule(work)
     load_start = _load_average()
     t0 = time.perf_counter()
+    variants = tuple({c.variant: None for c in work})  # once each, in grid order
+    in_process = scheduler is None and n_workers == 1
+    setups = tuple({(c.scenarios, c.grasp, c.model, c.n_magnitudes): None for c in work})
+    setups = setups if in_process else ()
+    label = WARMUP_LABEL + (", setting up the grasps" if setups else "")
     with _share_dir(scheduler is None and n_workers > 1) as share:
         # local processes set each grasp up once between them (study/share.py)
         todo = [replace(work[i], share_dir=share) for i in perm]
@@ -437,7 +451,8 @@ def run_study(
             progress=progress,
             timeout=scheduler_timeout,
             weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
-            warmup=functools.partial(warm_up, tuple({c.variant: None for c in work})),
+            warmup=functools.partial(warm_up, variants, setups),
+            warmup_label=label,
         )
     wall = time.perf_counter() - t0
     parts: list[Any] = [None] * len(work)
