@@ -155,7 +155,7 @@ def test_study_warm_up_compiles_and_sets_up_the_grasps():
     from graspforce.study.run import _cache, warm_up
 
     setup = (DEFAULT_SCENARIOS, "tip", "soft", 3)
-    warm_up((Variant("socp"), Variant("linear", 4), Variant("nonlinear")), (setup,))
+    warm_up((Variant("socp"), Variant("linear", 4), Variant("nonlinear")), ((*setup, None),))
     assert _ipm_kernel._ready  # nonlinear's numba loop is compiled (or loaded) now
     W, mags = _cache()[("loads", *setup)]  # the chunks of this thread find the tip set up
     assert W.shape == (18, 3, 6) and mags.shape == (18, 3)

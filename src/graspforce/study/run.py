@@ -263,12 +263,10 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
     return cols
 
 
-def warm_up(
-    variants: tuple[Variant, ...], setups: tuple[tuple[str, str, str, int], ...] = ()
-) -> float:
+def warm_up(variants: tuple[Variant, ...], setups: tuple[tuple[Any, ...], ...] = ()) -> float:
     """Set up and run every method variant once on a small grasp, and set up the study's
-    scenarios ``setups`` ((provider, grasp, model, n_magnitudes) each: inverse kinematics
-    and loads, cached for this thread's chunks); returns the seconds taken.
+    scenarios ``setups`` ((provider, grasp, model, n_magnitudes, share_dir) each: inverse
+    kinematics and loads, cached for this thread's chunks); returns the seconds taken.
 
     Each study worker runs this before its first chunk (:meth:`graspforce.parallel.Executor.map`'s
     ``warmup``): a method that numba compiles on first use (``nonlinear``'s interior-point
@@ -276,9 +274,10 @@ def warm_up(
     "compiling" phase, instead of inside a chunk whose time the bar's estimate would
     extrapolate.  Two hard contacts and one soft one (the types every grasp uses), a torque
     row, a load it holds.  The methods' own one-line compile notices are silenced (the bar
-    says it).  A failure here is left to the chunks, which report it as rows.  The set-ups
-    are for a study in this process only: local workers share theirs (study/share.py), each
-    grasp set up by one of them inside its first chunk.
+    says it).  A failure here is left to the chunks, which report it as rows.  Local workers
+    share their set-ups (study/share.py: one builds a grasp, the others wait for it and load
+    it), so each starts at another place of the list (its pid decides): they build
+    different grasps at the same time.
     """
     import io
 
@@ -301,7 +300,8 @@ def warm_up(
         for v in variants:
             with contextlib.suppress(GraspForceError):
                 get_solver(problem, v.method, **v.options).solve([0, 0, -1.0, 0, 0, 0])
-    for setup in setups:
+    first = os.getpid() % len(setups) if setups else 0
+    for setup in setups[first:] + setups[:first]:
         with contextlib.suppress(GraspForceError):
             _loads(*setup)
     return time.perf_counter() - start
@@ -435,13 +435,15 @@ def run_study(
     load_start = _load_average()
     t0 = time.perf_counter()
     variants = tuple({c.variant: None for c in work})  # once each, in grid order
-    in_process = scheduler is None and n_workers == 1
-    setups = tuple({(c.scenarios, c.grasp, c.model, c.n_magnitudes): None for c in work})
-    setups = setups if in_process else ()
-    label = WARMUP_LABEL + (", setting up the grasps" if setups else "")
     with _share_dir(scheduler is None and n_workers > 1) as share:
         # local processes set each grasp up once between them (study/share.py)
         todo = [replace(work[i], share_dir=share) for i in perm]
+        # Dask workers may be on other machines, each would build every grasp: they set up
+        # in their chunks
+        setups = () if scheduler is not None else tuple(
+            {(c.scenarios, c.grasp, c.model, c.n_magnitudes, share): None for c in work}
+        )  # fmt: skip
+        label = WARMUP_LABEL + (", setting up the grasps" if setups else "")
         parts_perm = map_chunks(
             solve_chunk,
             todo,
