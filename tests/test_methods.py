@@ -246,7 +246,7 @@ finite = st.floats(-10.0, 10.0, allow_nan=False)
 def test_lmi_block_psd_iff_inside_exact_cone(force, mu, torsion, soft):
     f = np.array(force if soft else force[:3])
     tors = torsion if soft else None
-    margin = gf.contact.cone_margin(f, mu, tors)
+    margin = gf.core.contact.cone_margin(f, mu, tors)
     eig = np.linalg.eigvalsh(lmi_block(f, mu, tors))
     # the smallest eigenvalue is the (scaled) margin: mu * margin_HF-in-l_n units for HF
     band = 1e-9 * max(1.0, np.abs(f).max() * max(mu, 1.0 / torsion if soft else 1.0))

@@ -53,7 +53,7 @@ def test_infeasible_picture_says_so(tmp_path, capsys):
     png = tmp_path / "t.png"
     assert main(["show", str(f), "--out", str(png)]) == 1
     assert png.stat().st_size > 1000 and "infeasible" in capsys.readouterr().out
-    gfile = gf.gripfile.load_grasp_file(f)
+    gfile = gf.io.gripfile.load_grasp_file(f)
     sol = gf.solve(gfile.problem, gfile.wrench)
     assert "infeasible" in _texts(draw_problem(gfile.problem, sol)).lower()
 
