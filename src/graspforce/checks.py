@@ -1,24 +1,140 @@
 """Input coercion helpers: convert to float64, check shape and finiteness, explain failures.
 
-These run at the library's edges (constructors, ``solve``); hot loops skip them.
+These run at the library's edges (constructors, ``solve``) and in the grasp-file loaders,
+which call them rather than checks of their own, so that one bad value gets the same words
+through the API and the command line; hot loops skip them.
+
+A number is an ``int``, a ``float`` or a numpy integer/float: booleans (YAML reads ``yes`` as
+True), text (``"0.6"``; YAML 1.1 reads ``1e-3`` without a dot as text), ``None`` and integers
+beyond the float range (~1.8e308) are refused with a message naming what was found.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from collections.abc import Sequence
 
 import numpy as np
 
 from .errors import DimensionError, InputError
 
-__all__ = ["check_finite", "check_int", "check_matrix", "check_positive", "check_vector"]
+__all__ = [
+    "COEFFICIENT_RANGE",
+    "SMALLEST_NORMAL",
+    "check_coefficient",
+    "check_finite",
+    "check_int",
+    "check_matrix",
+    "check_number",
+    "check_positive",
+    "check_vector",
+    "describe",
+    "unit_vector",
+]
+
+#: Friction coefficients accepted (mu, and mu_t [m]): outside this range the cone scaling
+#: (mu, 1/mu, 1/mu_t) and the certificate leave the double range (1/5e-324 is inf).
+COEFFICIENT_RANGE = (1e-6, 1e6)
+
+#: Smallest positive normal double: a direction whose entries are all below it is made of
+#: subnormals, with too few significant bits to say where it points.
+SMALLEST_NORMAL = float(np.finfo(np.float64).tiny)
+
+_E_WITHOUT_DOT = re.compile(r"^[-+]?[0-9]+[eE][-+]?[0-9]+$")
+
+
+def describe(value: object) -> str:
+    """A short, terminal-safe description of a value that is not a number: its kind and
+    (truncated) repr, e.g. ``str '0.6'``, ``bool True``, ``null``, ``an integer of 400 digits``."""
+    if value is None:
+        return "null"
+    if isinstance(value, int) and not isinstance(value, bool):
+        # str() of an int over 4300 digits raises; its bit length does not
+        digits = int(value.bit_length() * math.log10(2)) + 1
+        return f"an integer of about {digits} digits (beyond the float range, ~1.8e308)"
+    text = repr(value)
+    if len(text) > 60:
+        text = text[:57] + "..."
+    hint = ""
+    if isinstance(value, str) and _E_WITHOUT_DOT.match(value.strip()):
+        hint = f" (YAML 1.1 reads {value.strip()} as text: write it with a dot, e.g. 1.0e-3)"
+    elif isinstance(value, str):
+        hint = " (numbers must not be quoted)" if _is_float_text(value) else ""
+    return f"{type(value).__name__} {text}{hint}"
+
+
+def _is_float_text(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _not_a_number(value: object) -> bool:
+    """True for what is not a number here (bool, text, None, containers, huge ints)."""
+    if isinstance(value, (bool, np.bool_)):
+        return True
+    if isinstance(value, int):
+        return value.bit_length() > 1023  # beyond the float range
+    return not isinstance(value, (float, np.integer, np.floating))
+
+
+def _first_non_number(value: object) -> tuple[tuple[int, ...], object] | None:
+    """(index path counting from 1, leaf) of the first entry of nested lists/tuples that is
+    not a number, or None.  Iterative: deep nesting cannot overflow the stack."""
+    stack: list[tuple[tuple[int, ...], object]] = [((), value)]
+    while stack:
+        where, obj = stack.pop()
+        if isinstance(obj, (list, tuple)):
+            stack.extend(((*where, i + 1), v) for i, v in reversed(list(enumerate(obj))))
+        elif isinstance(obj, np.ndarray):
+            if obj.dtype.kind not in "fiu":
+                stack.extend(((*where, i + 1), v) for i, v in reversed(list(enumerate(obj))))
+        elif _not_a_number(obj):
+            return where, obj
+    return None
+
+
+def _as_array(name: str, value: object, what: str) -> np.ndarray:
+    """``value`` as a float64 array, refusing non-numbers with their position."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+        return np.array(value, dtype=np.float64)
+    bad = _first_non_number(value)
+    if bad is not None:
+        where, leaf = bad
+        at = f" at entry {', '.join(map(str, where))}" if where else ""
+        raise InputError(f"{name} must be {what} of numbers; got {describe(leaf)}{at}")
+    try:
+        return np.array(value, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as e:  # ragged nesting
+        raise InputError(f"{name} must be {what} of numbers (a regular array)") from e
+
+
+def check_number(name: str, value: object, allowed: str = "a number") -> float:
+    """``value`` as a float (possibly inf or NaN: range checks are the caller's), refusing
+    what is not a number (see the module docstring) with ``{name} must be {allowed}, got ...``."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if _not_a_number(value):
+        raise InputError(f"{name} must be {allowed}, got {describe(value)}")
+    return float(value)  # type: ignore[arg-type]
 
 
 def check_finite(name: str, value: np.ndarray) -> np.ndarray:
     """Raise :class:`InputError` when ``value`` holds NaN or infinity."""
     if not np.all(np.isfinite(value)):
-        raise InputError(f"{name} must contain only finite numbers, got {value.tolist()!r}")
+        raise InputError(f"{name} must contain only finite numbers, got {_short(value)}")
     return value
+
+
+def _short(arr: np.ndarray) -> str:
+    """An array's values for a message, at most a few of them."""
+    flat = np.asarray(arr).ravel()
+    if flat.size <= 12:
+        return repr(np.asarray(arr).tolist())
+    return f"{flat[:6].tolist()!r}... ({flat.size} values)"
 
 
 def check_vector(
@@ -33,17 +149,14 @@ def check_vector(
 
     ``allow_inf`` admits +/-inf (used for one-sided torque limits) but never NaN.
     """
-    try:
-        arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise InputError(f"{name} must be a vector of numbers, got {value!r}") from e
+    arr = _as_array(name, value, "a vector")
     if arr.ndim != 1:
         raise DimensionError(f"{name} must be a 1-D vector, got shape {arr.shape}")
     if length is not None and arr.shape[0] != length:
         raise DimensionError(f"{name} must have length {length}, got length {arr.shape[0]}")
     if allow_inf:
         if np.any(np.isnan(arr)):
-            raise InputError(f"{name} must not contain NaN, got {arr.tolist()!r}")
+            raise InputError(f"{name} must not contain NaN, got {_short(arr)}")
     elif finite:
         check_finite(name, arr)
     return arr
@@ -53,10 +166,7 @@ def check_matrix(
     name: str, value: object, shape: Sequence[int | None], *, finite: bool = True
 ) -> np.ndarray:
     """Return ``value`` as a float64 2-D array; ``None`` in ``shape`` means any size."""
-    try:
-        arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as e:
-        raise InputError(f"{name} must be a matrix of numbers") from e
+    arr = _as_array(name, value, "a matrix")
     if arr.ndim != 2:
         raise DimensionError(f"{name} must be a 2-D matrix, got shape {arr.shape}")
     for axis, want in enumerate(shape):
@@ -70,13 +180,41 @@ def check_matrix(
 
 def check_positive(name: str, value: object) -> float:
     """Return ``value`` as a finite float > 0."""
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as e:
-        raise InputError(f"{name} must be a positive number, got {value!r}") from e
+    x = check_number(name, value, "a finite number > 0")
     if not np.isfinite(x) or x <= 0.0:
         raise InputError(f"{name} must be a finite number > 0, got {value!r}")
     return x
+
+
+def check_coefficient(name: str, value: object) -> float:
+    """A friction coefficient (mu, or mu_t [m]) in :data:`COEFFICIENT_RANGE`."""
+    low, high = COEFFICIENT_RANGE
+    allowed = f"a finite number > 0 in [{low:g}, {high:g}]"
+    x = check_number(name, value, allowed)
+    if not (low <= x <= high):
+        raise InputError(f"{name} must be {allowed}, got {value!r}")
+    return x
+
+
+def unit_vector(name: str, value: object, length: int = 3) -> np.ndarray:
+    """``value`` / ||value||, finite, as a float64 vector of ``length``.
+
+    Computed as u / ||u|| with u = value / max_i |value_i|, so that neither squaring
+    overflows (1e200^2 = inf) nor underflows (1e-200^2 = 0): the answer is exact to
+    round-off over the whole double range.  A zero vector, or one made only of subnormals
+    (every |value_i| < 2.2e-308: too few significant bits to fix a direction), is refused.
+    """
+    v = check_vector(name, value, length)
+    scale = float(np.abs(v).max()) if v.size else 0.0
+    if scale == 0.0:
+        raise InputError(f"{name} must be a non-zero vector, got {v.tolist()}")
+    if scale < SMALLEST_NORMAL:
+        raise InputError(
+            f"{name} is too small to give a direction: every entry is below {SMALLEST_NORMAL:.3g} "
+            f"(subnormal), got {v.tolist()}; scale it up (it need not be unit)"
+        )
+    u = v / scale
+    return u / np.linalg.norm(u)
 
 
 def check_int(

@@ -29,7 +29,7 @@ from typing import Literal
 
 import numpy as np
 
-from .checks import check_int, check_positive, check_vector
+from .checks import SMALLEST_NORMAL, check_coefficient, check_int, check_positive, check_vector, unit_vector
 from .errors import InputError
 
 __all__ = [
@@ -37,6 +37,7 @@ __all__ = [
     "cone_margin",
     "cone_scaling",
     "contact_frame",
+    "contact_frames",
     "fibonacci_sphere",
     "lmi_block",
     "polyhedral_edges",
@@ -50,26 +51,61 @@ _MODELS = ("hard", "soft")
 def contact_frame(normal: np.ndarray, tangent: np.ndarray | None = None) -> np.ndarray:
     """Right-handed contact frame R = [n t o] (3, 3) from a normal and an optional tangent.
 
-    The normal is normalised; a given tangent is projected onto the plane normal to n.
-    Raises :class:`InputError` for a zero normal or a tangent (nearly) parallel to it.
+    The normal is normalised (neither need be unit: both are scaled by their largest entry
+    before squaring, so 1e200 or 1e-200 entries give the same frame as 1); a given tangent is
+    projected onto the plane normal to n.  Raises :class:`InputError` for a zero (or
+    all-subnormal) normal or a tangent (nearly) parallel to it.
     """
-    n = check_vector("normal", normal, 3)
-    norm = np.linalg.norm(n)
-    if norm < 1e-12:
-        raise InputError(f"normal must be a non-zero 3-vector, got {n.tolist()}")
-    n = n / norm
-    if tangent is None:
-        axis = np.zeros(3)
-        axis[int(np.argmin(np.abs(n)))] = 1.0
-        t = axis - (axis @ n) * n
-    else:
-        t = check_vector("tangent", tangent, 3)
-        t = t - (t @ n) * n
-        if np.linalg.norm(t) < 1e-9 * max(1.0, float(np.linalg.norm(tangent))):
-            raise InputError("tangent must not be parallel to the normal")
-    t = t / np.linalg.norm(t)
-    o = np.cross(n, t)
-    return np.column_stack([n, t, o])
+    n = unit_vector("normal", normal)  # the checks, with their messages
+    t = None if tangent is None else unit_vector("tangent", tangent)
+    frames, bad = contact_frames(n[None], None if t is None else t[None])
+    if bad[0]:
+        raise InputError("tangent must not be parallel to the normal")
+    return frames[0]
+
+
+def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rows of ``v`` (k, 3) made unit, max |v_ij| per row): each row is divided by its largest
+    entry before it is squared, so no row overflows (1e200) or underflows (1e-200).  Rows
+    whose largest entry is 0 or subnormal come out as NaN; the second array tells them."""
+    scale = np.abs(v).max(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = v / np.where(scale >= SMALLEST_NORMAL, scale, np.nan)[:, None]
+        return u / np.sqrt(np.einsum("ij,ij->i", u, u))[:, None], scale
+
+
+def contact_frames(
+    normals: np.ndarray, tangents: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frames (k, 3, 3) of :func:`contact_frame` for k finite normals (k, 3) at once, and a
+    (k,) mask of the rows that have none (zero or all-subnormal normal, or a tangent within
+    1e-9 rad of the normal).  ``tangents`` (k, 3): NaN rows mean "no tangent given".
+
+    t = e_a - n_a n for a = argmin |n_i| (the axis least aligned with n, lowest index on
+    ties), or the given tangent minus its n component, then made unit; o = n x t.
+    """
+    n, n_scale = _unit_rows(np.asarray(normals, dtype=np.float64))
+    bad = ~(n_scale >= SMALLEST_NORMAL)
+    rows = np.arange(n.shape[0])
+    axis = np.argmin(np.abs(np.nan_to_num(n)), axis=1)
+    t = -n[rows, axis][:, None] * n
+    t[rows, axis] += 1.0
+    if tangents is not None:
+        tangents = np.asarray(tangents, dtype=np.float64)
+        given = ~np.isnan(tangents).any(axis=1)
+        tu, t_scale = _unit_rows(tangents[given])
+        tu -= np.einsum("ij,ij->i", tu, n[given])[:, None] * n[given]
+        with np.errstate(invalid="ignore"):
+            parallel = ~(np.sqrt(np.einsum("ij,ij->i", tu, tu)) >= 1e-9)
+        bad[given] |= parallel | ~(t_scale >= SMALLEST_NORMAL)
+        t[given] = tu
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t /= np.sqrt(np.einsum("ij,ij->i", t, t))[:, None]
+    o = np.empty_like(n)
+    o[:, 0] = n[:, 1] * t[:, 2] - n[:, 2] * t[:, 1]
+    o[:, 1] = n[:, 2] * t[:, 0] - n[:, 0] * t[:, 2]
+    o[:, 2] = n[:, 0] * t[:, 1] - n[:, 1] * t[:, 0]
+    return np.stack([n, t, o], axis=2), bad
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,7 +116,7 @@ class Contact:
     ----------
     position : (3,) [m] contact point, in the grasp's frame.
     normal : (3,) unit (or normalisable) normal pointing into the object.
-    mu : friction coefficient, > 0.
+    mu : friction coefficient, in :data:`graspforce.checks.COEFFICIENT_RANGE` ([1e-6, 1e6]).
     model : ``"hard"`` (point contact with friction) or ``"soft"`` (adds torsion).
     torsion : mu_t [m], torsional friction coefficient; required for ``"soft"``.
     tangent : optional (3,) direction for the frame's t axis.
@@ -98,16 +134,16 @@ class Contact:
         position = check_vector("contact position", self.position, 3)
         if self.model not in _MODELS:
             raise InputError(f"contact model must be 'hard' or 'soft', got {self.model!r}")
-        mu = check_positive("friction coefficient mu", self.mu)
+        mu = check_coefficient("friction coefficient mu", self.mu)
         torsion = self.torsion
         if self.model == "soft":
             if torsion is None:
                 raise InputError(
                     "a soft-finger contact needs torsion = mu_t [m] > 0 (torsional friction)"
                 )
-            torsion = check_positive("torsion (mu_t) [m]", torsion)
+            torsion = check_coefficient("torsion (mu_t) [m]", torsion)
         elif torsion is not None:
-            torsion = check_positive("torsion (mu_t) [m]", torsion)
+            torsion = check_coefficient("torsion (mu_t) [m]", torsion)
         frame = contact_frame(self.normal, self.tangent)
         for arr in (position, frame):
             arr.setflags(write=False)
@@ -117,6 +153,30 @@ class Contact:
         object.__setattr__(self, "mu", mu)
         object.__setattr__(self, "torsion", torsion)
         object.__setattr__(self, "frame", frame)
+
+    @classmethod
+    def _checked(
+        cls,
+        position: np.ndarray,
+        frame: np.ndarray,
+        mu: float,
+        model: Model,
+        torsion: float | None,
+        tangent: np.ndarray | None,
+    ) -> Contact:
+        """A contact from values :meth:`__post_init__` would accept unchanged (position (3,),
+        frame (3, 3) of :func:`contact_frames`, mu and torsion in range): the grasp-file
+        loader checks a whole file at once, vectorised, then builds its contacts here."""
+        self = cls.__new__(cls)
+        for arr in (position, frame):
+            arr.setflags(write=False)
+        normal = frame[:, 0].copy()
+        normal.setflags(write=False)
+        values = {"position": position, "normal": normal, "mu": mu, "model": model}
+        values.update(torsion=torsion, tangent=tangent, frame=frame)
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
+        return self
 
     @property
     def size(self) -> int:

@@ -148,12 +148,18 @@ class Grasp:
 
     @cached_property
     def _grasp_matrix(self) -> np.ndarray:
-        blocks = []
-        for c in self.contacts:
-            g = c.wrench_basis.copy()
-            g[3:, :3] = skew(c.position - self.center) @ c.frame
-            blocks.append(g)
-        out = np.hstack(blocks)
+        # vectorised over the contacts (a grasp file may hold 10^5 of them): column j of
+        # contact i is [R_i e_j; (p_i - c) x R_i e_j], and a soft contact's 4th is [0; n_i]
+        frames = self.frames  # (n_c, 3, 3)
+        arm = np.array([c.position for c in self.contacts]) - self.center  # (n_c, 3)
+        moments = np.cross(arm[:, :, None], frames, axis=1)  # (n_c, 3, 3)
+        starts = block_offsets(self.sizes)[:-1]
+        out = np.zeros((6, int(self.sizes.sum())))
+        for j in range(3):
+            out[:3, starts + j] = frames[:, :, j].T
+            out[3:, starts + j] = moments[:, :, j].T
+        soft = self.sizes == 4
+        out[3:, starts[soft] + 3] = frames[soft, :, 0].T
         out.setflags(write=False)
         return out
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_matrix, check_vector
+from .checks import COEFFICIENT_RANGE, check_matrix, check_number, check_vector
 from .contact import cone_scaling
 from .errors import DimensionError, InputError
 from .grasp import Grasp, block_offsets, null_space_basis, pseudo_inverse
@@ -34,15 +34,17 @@ __all__ = ["MAX_LOAD", "STATUSES", "TOLERANCES", "ForceProblem", "Solution"]
 MAX_LOAD = 1e150
 
 
+def _is_scalar(value: object) -> bool:
+    """True for one value (a number, or what is to be refused as one: text, None, ...)."""
+    return not isinstance(value, (list, tuple, np.ndarray)) or np.ndim(value) == 0
+
+
 def _per_contact(name: str, value: object, n: int, *, positive: bool) -> np.ndarray:
     """A scalar (broadcast) or one value per contact, finite, > 0 (``positive``) or >= 0."""
-    try:
-        scalar = np.ndim(value) == 0
-        arr = np.full(n, float(value)) if scalar else check_vector(name, value, n)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as e:
-        if isinstance(e, InputError):
-            raise
-        raise InputError(f"{name} must be a number or one number per contact, got {value!r}") from e
+    if _is_scalar(value):
+        arr = np.full(n, check_number(name, value, "a number or one number per contact"))
+    else:
+        arr = check_vector(name, value, n)
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{name} must be finite, got {arr.tolist()}")
     if positive and np.any(arr <= 0):
@@ -60,7 +62,7 @@ def _soft_torsion(value: object, models: tuple[str, ...]) -> np.ndarray:
         return np.full(len(models), np.nan)
     if value is None:
         raise InputError("soft-finger contacts need torsion = mu_t [m] > 0")
-    if np.ndim(value) == 0:
+    if _is_scalar(value):
         t = _per_contact("torsion (mu_t) [m]", value, len(models), positive=True)
     else:
         raw = [np.nan if v is None else v for v in value]  # type: ignore[union-attr]
@@ -71,7 +73,30 @@ def _soft_torsion(value: object, models: tuple[str, ...]) -> np.ndarray:
                 "torsion (mu_t) [m] must be a finite number > 0 for every soft contact; "
                 f"got {t.tolist()} (bad at contact(s) {np.nonzero(bad)[0].tolist()})"
             )
+    _in_coefficient_range("torsion (mu_t) [m]", t[soft])
     return np.where(soft, t, np.nan)
+
+
+def _in_coefficient_range(name: str, values: np.ndarray) -> np.ndarray:
+    """``values`` when all lie in COEFFICIENT_RANGE (else 1/mu or mu l_n overflows)."""
+    low, high = COEFFICIENT_RANGE
+    bad = ~((values >= low) & (values <= high))
+    if bad.any():
+        raise InputError(
+            f"{name} must be a finite number > 0 in [{low:g}, {high:g}] for every contact; got "
+            f"{values[bad][:6].tolist()} (at contact(s) {(np.flatnonzero(bad)[:6] + 1).tolist()})"
+        )
+    return values
+
+
+def _within_max_load(name: str, values: np.ndarray) -> None:
+    """Refuse finite entries beyond :data:`MAX_LOAD` (their squares leave the double range)."""
+    big = np.isfinite(values) & (np.abs(values) > MAX_LOAD)
+    if big.any():
+        raise InputError(
+            f"{name} entries must be at most {MAX_LOAD:g} in size (inf for no limit), got "
+            f"{values[big][:6].tolist()} (at entry {(np.flatnonzero(big)[:6] + 1).tolist()})"
+        )
 
 
 def _max_normal(value: object, min_normal: np.ndarray) -> np.ndarray | None:
@@ -79,20 +104,11 @@ def _max_normal(value: object, min_normal: np.ndarray) -> np.ndarray | None:
     if value is None:
         return None
     nc = min_normal.size
-    try:
-        arr = (
-            np.full(nc, float(value))
-            if np.ndim(value) == 0
-            else check_vector(  # type: ignore[arg-type]
-                "max_normal [N]", value, nc, allow_inf=True
-            )
-        )
-    except (TypeError, ValueError) as e:
-        if isinstance(e, InputError):
-            raise
-        raise InputError(
-            f"max_normal [N] must be a number or one per contact, got {value!r}"
-        ) from e
+    name = "max_normal [N]"
+    if _is_scalar(value):
+        arr = np.full(nc, check_number(name, value, "a number or one per contact"))
+    else:
+        arr = check_vector(name, value, nc, allow_inf=True)
     bad = np.isnan(arr) | (arr <= 0) | (arr < min_normal)
     if bad.any():
         raise InputError(
@@ -102,12 +118,9 @@ def _max_normal(value: object, min_normal: np.ndarray) -> np.ndarray | None:
     return arr
 
 
-def _number(name: str, value: object, low: float, allowed: str) -> float:
-    try:
-        x = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as e:
-        raise InputError(f"{name} must be {allowed}, got {value!r}") from e
-    if not np.isfinite(x) or x < low:
+def _number(name: str, value: object, low: float, allowed: str, high: float = np.inf) -> float:
+    x = check_number(name, value, allowed)
+    if not np.isfinite(x) or not low <= x <= high:
         raise InputError(f"{name} must be {allowed}, got {value!r}")
     return x
 
@@ -125,7 +138,7 @@ class ForceProblem:
     min_normal : [N] scalar or (n_c,) minimum normal force per contact.
     max_normal : [N] scalar or (n_c,) maximum normal force per contact (+inf: none), or
         ``None`` (no limits; the attribute is then None).
-    friction_safety : eta >= 1; plan with mu/eta and mu_t/eta.
+    friction_safety : eta in [1, 1e6]; plan with mu/eta and mu_t/eta.
     torsion_weight : w >= 0, objective uses (w l_m)^2 for soft contacts (1 = plain ||lambda||^2).
 
     Problems are immutable (arrays are read-only) and hold no solver state: solvers are
@@ -207,7 +220,7 @@ class ForceProblem:
                 "(3 per hard, 4 per soft contact)"
             )
         nc = len(models)
-        mu_arr = _per_contact("mu", mu, nc, positive=True)
+        mu_arr = _in_coefficient_range("mu", _per_contact("mu", mu, nc, positive=True))
         tors = _soft_torsion(torsion, models)
         self = cls.__new__(cls)
         self._setup(
@@ -249,14 +262,20 @@ class ForceProblem:
         self.G = np.array(G, dtype=float)
         self.mu_given = mu.copy()
         self.torsion_given = torsion.copy()
-        eta = _number("friction_safety (eta)", friction_safety, 1.0, "a finite number >= 1")
+        # eta <= 1e6 keeps mu / eta inside the double range the cones need (COEFFICIENT_RANGE)
+        eta = _number(
+            "friction_safety (eta)", friction_safety, 1.0, "a finite number in [1, 1e6]", 1e6
+        )
         self.friction_safety = eta
         self.mu = mu / eta
         self.torsion = torsion / eta
         w = _number("torsion_weight", torsion_weight, 0.0, "a finite number >= 0")
         self.torsion_weight = w
         self.min_normal = _per_contact("min_normal [N]", min_normal, nc, positive=False)
+        _within_max_load("min_normal [N]", self.min_normal)
         self.max_normal = _max_normal(max_normal, self.min_normal)
+        if self.max_normal is not None:
+            _within_max_load("max_normal [N]", self.max_normal)
         self.jacobian: np.ndarray | None = None
         self.torque_lower: np.ndarray | None = None
         self.torque_upper: np.ndarray | None = None
@@ -286,6 +305,8 @@ class ForceProblem:
                 )
             if np.any(lo == np.inf) or np.any(hi == -np.inf):
                 raise InputError("torque_lower cannot be +inf and torque_upper cannot be -inf")
+            _within_max_load("torque_lower [N m]", lo)
+            _within_max_load("torque_upper [N m]", hi)
             self.torque_lower, self.torque_upper = lo, hi
         elif torque_lower is not None or torque_upper is not None:
             raise InputError("torque limits need a jacobian (tau = J^T lambda)")
