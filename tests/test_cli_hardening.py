@@ -106,9 +106,10 @@ def test_duplicate_keys_refused(tmp_path, capsys, name, text):
 )
 def test_booleans_and_strings_are_not_numbers(tmp_path, capsys, value, kind):
     text = ONE.replace("mu: 1", f"mu: {value}")
-    _fails(["solve", _write(tmp_path, "b.yaml", text)], capsys, f"contact 1: 'mu': .*{kind}")
+    f = _write(tmp_path, "b.yaml", text)
+    _fails(["solve", f], capsys, f"contact 1: friction coefficient mu .*{kind}")
     text = ONE.replace("wrench: [0,0,-1,", f"wrench: [0,0,{value},")
-    _fails(["solve", _write(tmp_path, "w.yaml", text)], capsys, f"'wrench': .*{kind}")
+    _fails(["solve", _write(tmp_path, "w.yaml", text)], capsys, f"wrench .*{kind}")
 
 
 def test_json_errors_are_json_errors(tmp_path, capsys):

@@ -30,6 +30,7 @@ __all__ = [
     "check_positive",
     "check_vector",
     "describe",
+    "first_non_number",
     "unit_vector",
 ]
 
@@ -49,7 +50,7 @@ def describe(value: object) -> str:
     (truncated) repr, e.g. ``str '0.6'``, ``bool True``, ``null``, ``an integer of 400 digits``."""
     if value is None:
         return "null"
-    if isinstance(value, int) and not isinstance(value, bool):
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 1023:
         # str() of an int over 4300 digits raises; its bit length does not
         digits = int(value.bit_length() * math.log10(2)) + 1
         return f"an integer of about {digits} digits (beyond the float range, ~1.8e308)"
@@ -81,9 +82,38 @@ def _not_a_number(value: object) -> bool:
     return not isinstance(value, (float, np.integer, np.floating))
 
 
-def _first_non_number(value: object) -> tuple[tuple[int, ...], object] | None:
+def _all_numbers(value: object) -> bool:
+    """True when ``value`` (nested lists/tuples/arrays) holds only numbers: the fast test
+    (whole lists at a time by their set of types), before any index path is built."""
+    stack = [value]
+    while stack:
+        obj = stack.pop()
+        kind = type(obj)
+        if kind is float:
+            continue
+        if kind is list or kind is tuple:
+            kinds = set(map(type, obj))  # type: ignore[arg-type]
+            if kinds <= _PLAIN_NUMBERS:
+                if int in kinds and any(type(v) is int and v.bit_length() > 1023 for v in obj):
+                    return False
+                continue
+            stack.extend(obj)  # type: ignore[arg-type]
+        elif kind is np.ndarray:
+            if obj.dtype.kind not in "fiu":  # type: ignore[union-attr]
+                stack.extend(obj)  # type: ignore[arg-type]
+        elif _not_a_number(obj):
+            return False
+    return True
+
+
+_PLAIN_NUMBERS = {float, int}
+
+
+def first_non_number(value: object) -> tuple[tuple[int, ...], object] | None:
     """(index path counting from 1, leaf) of the first entry of nested lists/tuples that is
     not a number, or None.  Iterative: deep nesting cannot overflow the stack."""
+    if _all_numbers(value):
+        return None
     stack: list[tuple[tuple[int, ...], object]] = [((), value)]
     while stack:
         where, obj = stack.pop()
@@ -101,7 +131,7 @@ def _as_array(name: str, value: object, what: str) -> np.ndarray:
     """``value`` as a float64 array, refusing non-numbers with their position."""
     if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
         return np.array(value, dtype=np.float64)
-    bad = _first_non_number(value)
+    bad = first_non_number(value)
     if bad is not None:
         where, leaf = bad
         at = f" at entry {', '.join(map(str, where))}" if where else ""

@@ -168,14 +168,17 @@ class Contact:
         frame (3, 3) of :func:`contact_frames`, mu and torsion in range): the grasp-file
         loader checks a whole file at once, vectorised, then builds its contacts here."""
         self = cls.__new__(cls)
-        for arr in (position, frame):
-            arr.setflags(write=False)
-        normal = frame[:, 0].copy()
-        normal.setflags(write=False)
-        values = {"position": position, "normal": normal, "mu": mu, "model": model}
-        values.update(torsion=torsion, tangent=tangent, frame=frame)
-        for key, value in values.items():
-            object.__setattr__(self, key, value)
+        position.setflags(write=False)
+        frame.setflags(write=False)
+        normal = frame[:, 0]  # a read-only view, as the frame is
+        setattr_ = object.__setattr__
+        setattr_(self, "position", position)
+        setattr_(self, "normal", normal)
+        setattr_(self, "mu", mu)
+        setattr_(self, "model", model)
+        setattr_(self, "torsion", torsion)
+        setattr_(self, "tangent", tangent)
+        setattr_(self, "frame", frame)
         return self
 
     @property
@@ -200,13 +203,19 @@ class Contact:
 def cone_scaling(models: Sequence[str], mu: np.ndarray, torsion: np.ndarray) -> np.ndarray:
     """D (sum of sizes,) with x = D lambda putting every exact cone in the unit form
     x_n >= ||x_tan||: (mu, 1, 1) per hard contact, (1, 1/mu, 1/mu, 1/mu_t) per soft one."""
-    parts = []
-    for md, m_i, t_i in zip(models, mu, torsion, strict=True):
-        if md == "hard":
-            parts.append((float(m_i), 1.0, 1.0))
-        else:
-            parts.append((1.0, 1.0 / m_i, 1.0 / m_i, 1.0 / t_i))
-    return np.concatenate(parts) if parts else np.zeros(0)
+    soft = np.array([md == "soft" for md in models], dtype=bool)
+    mu = np.asarray(mu, dtype=float)
+    torsion = np.asarray(torsion, dtype=float)
+    if soft.size != mu.size or soft.size != torsion.size:
+        raise ValueError("models, mu and torsion must have one entry per contact")
+    starts = np.concatenate([[0], np.cumsum(np.where(soft, 4, 3))])[:-1]
+    out = np.ones(int(starts[-1]) + (4 if soft[-1] else 3) if soft.size else 0)
+    hard = ~soft
+    out[starts[hard]] = mu[hard]  # (mu, 1, 1) per hard contact, vectorised (10^5 contacts)
+    s = starts[soft]
+    out[s + 1] = out[s + 2] = 1.0 / mu[soft]  # (1, 1/mu, 1/mu, 1/mu_t) per soft one
+    out[s + 3] = 1.0 / torsion[soft]
+    return out
 
 
 def cone_margin(force: np.ndarray, mu: float, torsion: float | None = None) -> float:

@@ -19,8 +19,10 @@ Schema (keys not listed are rejected, so that a typo is not silently ignored)::
     method: socp                   # optional default method for `graspforce solve`
     name: "..."                    # optional label
 
-Numbers must be numbers: booleans, strings ("0.6") and integers beyond the float range are
-refused, as are duplicate keys and YAML aliases; files are read by
+Numbers must be numbers: booleans, strings ("0.6"; YAML 1.1 reads ``1e-3`` without a dot as a
+string) and integers beyond the float range are refused by the same checks the API uses
+(:mod:`graspforce.checks`), in the same words; so are duplicate keys, YAML aliases and merge
+keys; files are read by
 :mod:`graspforce.textload` (JSON up to 16 MiB, YAML up to 2 MiB, libyaml when available).
 Messages number contacts from 1.
 """
@@ -33,7 +35,8 @@ from typing import Any
 
 import numpy as np
 
-from .contact import Contact
+from .checks import COEFFICIENT_RANGE, describe, first_non_number
+from .contact import Contact, contact_frames
 from .errors import InputError
 from .grasp import Grasp
 from .problem import ForceProblem
@@ -67,106 +70,173 @@ class GraspFile:
     name: str
 
 
-_NUMERIC_TOP = ("wrench", "center", "jacobian", "min_normal", "friction_safety")
-_NUMERIC_CONTACT = ("position", "normal", "mu", "torsion", "tangent")
-
-
-def _numbers(value: Any, where: str, allow_null: bool = False) -> Any:
-    """``value`` (a number or nested lists of numbers) with every number as a float.
-
-    Booleans and strings are not numbers here (YAML reads ``yes`` as True, and "0.6" is a
-    typo more often than a number); an integer beyond the float range is an error, not an
-    OverflowError. ``allow_null``: None entries stay None (unlimited torque limits).
-    """
-    if isinstance(value, list):
-        return [_numbers(v, where, allow_null) for v in value]
-    if value is None and allow_null:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        kind = "null" if value is None else type(value).__name__
-        raise InputError(f"{where}: expected a number, got {kind} {value!r}"[:200])
-    try:
-        return float(value)
-    except OverflowError:
-        raise InputError(
-            f"{where}: the integer {str(value)[:20]}... is beyond the float range (~1.8e308)"
-        ) from None
-
-
 def _limits(value: Any, sign: float, where: str) -> Any:
+    """Torque limits with the file's ``null`` entries as -inf / +inf (no limit); the numbers
+    themselves are checked by :class:`ForceProblem`, as for any API caller."""
     if value is None:
         return None
     if not isinstance(value, list):
         raise InputError(f"{where}: torque limits must be a list of numbers (null for unlimited)")
-    value = _numbers(value, where, allow_null=True)
     return [sign * np.inf if v is None else v for v in value]
 
 
-def _checked_numbers(mapping: dict, keys: tuple[str, ...], where: str) -> dict:
-    """A copy of ``mapping`` whose numeric ``keys`` passed :func:`_numbers`."""
-    out = dict(mapping)
-    for k in keys:
-        if mapping.get(k) is not None:
-            out[k] = _numbers(mapping[k], f"{where}: {k!r}")
-    return out
+def _key_list(keys: Any) -> str:
+    """Keys of any YAML type (1 beside 'foo' cannot be sorted together), shown by repr."""
+    shown = sorted(_short_repr(k) for k in keys)
+    more = f", ... ({len(shown)} in all)" if len(shown) > 10 else ""
+    return "[" + ", ".join(shown[:10]) + more + "]"
+
+
+def _short_repr(value: Any) -> str:
+    huge = isinstance(value, int) and value.bit_length() > 1023  # repr() may refuse it
+    text = describe(value) if huge else repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _check_keys(mapping: dict, allowed: set[str], required: tuple[str, ...], where: str) -> None:
     """Reject unknown keys (a typo must not be silently ignored) and missing required ones."""
-    unknown = set(mapping) - allowed
+    unknown = [k for k in mapping if k not in allowed]
     if unknown:
-        raise InputError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+        raise InputError(
+            f"{where}: unknown key(s) {_key_list(unknown)}; allowed: {_key_list(allowed)}"
+        )
     for key in required:
         if key not in mapping:
             raise InputError(f"{where}: missing required key {key!r}")
 
 
-def parse_grasp(data: Any, source: str = "grasp description") -> GraspFile:
-    """Build a :class:`GraspFile` from an already-loaded mapping (see module docstring)."""
-    if not isinstance(data, dict):
-        raise InputError(f"{source}: the top level must be a mapping with 'contacts' and 'wrench'")
-    _check_keys(data, _TOP_KEYS, ("contacts", "wrench"), source)
-    top = _checked_numbers(data, _NUMERIC_TOP, source)
-    raw_contacts = data["contacts"]
-    if not isinstance(raw_contacts, list) or not raw_contacts:
+def _one_contact(rc: dict, where: str) -> Contact:
+    """One contact through the API's own checks, its errors prefixed with where it is."""
+    try:
+        return Contact(
+            rc["position"],
+            rc["normal"],
+            rc["mu"],
+            model=rc.get("model", "hard"),
+            torsion=rc.get("torsion"),
+            tangent=rc.get("tangent"),
+        )
+    except InputError as e:
+        raise type(e)(f"{where}: {e}") from e
+
+
+def _number_rows(rows: list, n: int) -> np.ndarray | None:
+    """``rows`` as an (n, 3) finite float array, or None when any row is not 3 numbers."""
+    if first_non_number(rows) is not None:
+        return None
+    try:
+        arr = np.array(rows, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    return arr if arr.shape == (n, 3) and np.isfinite(arr).all() else None
+
+
+def _coefficients(values: list) -> np.ndarray | None:
+    """Friction coefficients as floats when every one is a number in COEFFICIENT_RANGE."""
+    if first_non_number(values) is not None:
+        return None
+    arr = np.array(values, dtype=np.float64)
+    low, high = COEFFICIENT_RANGE
+    return arr if ((arr >= low) & (arr <= high)).all() else None
+
+
+def _contacts_at_once(raw: list[dict]) -> list[Contact] | None:
+    """The contacts of a file checked as arrays (the same rules as :class:`Contact`, one
+    vectorised pass: 10^5 contacts in a second rather than a minute), or None when any
+    contact breaks a rule; the caller then builds them one by one, which says which and why.
+    """
+    n = len(raw)
+    models = [rc.get("model", "hard") for rc in raw]
+    if any(not isinstance(md, str) or md not in ("hard", "soft") for md in models):
+        return None
+    positions = _number_rows([rc["position"] for rc in raw], n)
+    normals = _number_rows([rc["normal"] for rc in raw], n)
+    mu = _coefficients([rc["mu"] for rc in raw])
+    torsion = [rc.get("torsion") for rc in raw]
+    if positions is None or normals is None or mu is None:
+        return None
+    if any(t is None for t, md in zip(torsion, models) if md == "soft"):
+        return None
+    given = [t for t in torsion if t is not None]
+    if given and _coefficients(given) is None:
+        return None
+    has_tangent = [rc.get("tangent") is not None for rc in raw]
+    tangents = None
+    if any(has_tangent):
+        rows = [rc["tangent"] for rc, has in zip(raw, has_tangent) if has]
+        given_rows = _number_rows(rows, len(rows))
+        if given_rows is None:
+            return None
+        tangents = np.full((n, 3), np.nan)
+        tangents[np.array(has_tangent)] = given_rows
+    frames, bad = contact_frames(normals, tangents)
+    if bad.any():
+        return None
+    return [
+        Contact._checked(
+            positions[i],
+            frames[i],
+            float(mu[i]),
+            models[i],
+            None if torsion[i] is None else float(torsion[i]),
+            raw[i].get("tangent"),
+        )
+        for i in range(n)
+    ]
+
+
+def _contacts(raw: Any, source: str) -> list[Contact]:
+    if not isinstance(raw, list) or not raw:
         raise InputError(f"{source}: 'contacts' must be a non-empty list")
-    contacts = []
-    for i, rc in enumerate(raw_contacts):
+    for i, rc in enumerate(raw):
         where = f"{source}: contact {i + 1}"  # user-facing: contacts count from 1
         if not isinstance(rc, dict):
             raise InputError(f"{where} must be a mapping")
         _check_keys(rc, _CONTACT_KEYS, ("position", "normal", "mu"), where)
-        rc = _checked_numbers(rc, _NUMERIC_CONTACT, where)
-        try:
-            contacts.append(
-                Contact(
-                    rc["position"],
-                    rc["normal"],
-                    rc["mu"],
-                    model=rc.get("model", "hard"),
-                    torsion=rc.get("torsion"),
-                    tangent=rc.get("tangent"),
-                )
-            )
-        except InputError as e:
-            raise type(e)(f"{where}: {e}") from e
-    try:
-        grasp = Grasp(contacts, center=top.get("center", (0.0, 0.0, 0.0)))
-        problem = ForceProblem(
-            grasp,
-            jacobian=top.get("jacobian"),
-            torque_lower=_limits(data.get("torque_lower"), -1.0, f"{source}: 'torque_lower'"),
-            torque_upper=_limits(data.get("torque_upper"), +1.0, f"{source}: 'torque_upper'"),
-            min_normal=top.get("min_normal", 0.0),
-            friction_safety=top.get("friction_safety", 1.0),
-        )
-        wrench = problem.check_wrench(top["wrench"])
-    except InputError as e:
-        raise type(e)(f"{source}: {e}") from e
+    contacts = _contacts_at_once(raw)
+    if contacts is None:
+        contacts = [_one_contact(rc, f"{source}: contact {i + 1}") for i, rc in enumerate(raw)]
+    return contacts
+
+
+def _name(data: dict, source: str) -> str:
+    name = data.get("name", source)
+    if isinstance(name, str):
+        return name
+    if isinstance(name, (int, float)) and first_non_number(name) is None:
+        return str(name)
+    raise InputError(f"{source}: 'name' must be text, got {describe(name)}")
+
+
+def parse_grasp(data: Any, source: str = "grasp description") -> GraspFile:
+    """Build a :class:`GraspFile` from an already-loaded mapping (see module docstring).
+
+    Every number is checked by the API's own constructors (:class:`Contact`,
+    :class:`Grasp`, :class:`ForceProblem`), so a bad value is refused in the same words as
+    through the API, prefixed with the file and the contact.
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: the top level must be a mapping with 'contacts' and 'wrench'")
+    _check_keys(data, _TOP_KEYS, ("contacts", "wrench"), source)
+    contacts = _contacts(data["contacts"], source)
     method = data.get("method")
     if method is not None and not isinstance(method, str):
-        raise InputError(f"{source}: 'method' must be a method name")
-    return GraspFile(problem, wrench, method, str(data.get("name", source)))
+        raise InputError(f"{source}: 'method' must be a method name, got {describe(method)}")
+    name = _name(data, source)
+    try:
+        grasp = Grasp(contacts, center=data.get("center", (0.0, 0.0, 0.0)))
+        problem = ForceProblem(
+            grasp,
+            jacobian=data.get("jacobian"),
+            torque_lower=_limits(data.get("torque_lower"), -1.0, "'torque_lower'"),
+            torque_upper=_limits(data.get("torque_upper"), +1.0, "'torque_upper'"),
+            min_normal=data.get("min_normal", 0.0),
+            friction_safety=data.get("friction_safety", 1.0),
+        )
+        wrench = problem.check_wrench(data["wrench"])
+    except InputError as e:
+        raise type(e)(f"{source}: {e}") from e
+    return GraspFile(problem, wrench, method, name)
 
 
 def load_grasp_file(path: str | Path) -> GraspFile:
