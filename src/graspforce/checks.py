@@ -5,14 +5,14 @@ which call them rather than checks of their own, so that one bad value gets the 
 through the API and the command line; hot loops skip them.
 
 A number is an ``int``, a ``float`` or a numpy integer/float: booleans (YAML reads ``yes`` as
-True), text (``"0.6"``; YAML 1.1 reads ``1e-3`` without a dot as text), ``None`` and integers
+True), text (``"0.6"``; YAML 1.1 reads ``1e-3`` and ``1.0e200`` as text: it wants ``1.0e-3``,
+``1.0e+200``), ``None`` and integers
 beyond the float range (~1.8e308) are refused with a message naming what was found.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Sequence
 
 import numpy as np
@@ -42,9 +42,6 @@ COEFFICIENT_RANGE = (1e-6, 1e6)
 #: subnormals, with too few significant bits to say where it points.
 SMALLEST_NORMAL = float(np.finfo(np.float64).tiny)
 
-_E_WITHOUT_DOT = re.compile(r"^[-+]?[0-9]+[eE][-+]?[0-9]+$")
-
-
 def describe(value: object) -> str:
     """A short, terminal-safe description of a value that is not a number: its kind and
     (truncated) repr, e.g. ``str '0.6'``, ``bool True``, ``null``, ``an integer of 400 digits``."""
@@ -58,10 +55,11 @@ def describe(value: object) -> str:
     if len(text) > 60:
         text = text[:57] + "..."
     hint = ""
-    if isinstance(value, str) and _E_WITHOUT_DOT.match(value.strip()):
-        hint = f" (YAML 1.1 reads {value.strip()} as text: write it with a dot, e.g. 1.0e-3)"
-    elif isinstance(value, str):
-        hint = " (numbers must not be quoted)" if _is_float_text(value) else ""
+    if isinstance(value, str) and _is_float_text(value):
+        hint = " (numbers must not be quoted)"
+        if "e" in value.lower():  # PyYAML reads 1e-3 and 1.0e200 as text: YAML 1.1's rule
+            hint = " (YAML 1.1 reads an exponent as a number only with a dot and a sign: "
+            hint += "write 1.0e-3, 1.0e+200)"
     return f"{type(value).__name__} {text}{hint}"
 
 

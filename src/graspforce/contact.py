@@ -56,8 +56,12 @@ def contact_frame(normal: np.ndarray, tangent: np.ndarray | None = None) -> np.n
     projected onto the plane normal to n.  Raises :class:`InputError` for a zero (or
     all-subnormal) normal or a tangent (nearly) parallel to it.
     """
-    n = unit_vector("normal", normal)  # the checks, with their messages
-    t = None if tangent is None else unit_vector("tangent", tangent)
+    n = check_vector("normal", normal, 3)
+    unit_vector("normal", n)  # its checks and messages; the frame is computed below
+    t = None if tangent is None else check_vector("tangent", tangent, 3)
+    if t is not None:
+        unit_vector("tangent", t)
+    # the same arithmetic as a whole file's contacts, so both give bit-identical frames
     frames, bad = contact_frames(n[None], None if t is None else t[None])
     if bad[0]:
         raise InputError("tangent must not be parallel to the normal")

@@ -18,7 +18,10 @@ with f = ||W lambda||^2 ("quadratic": socp, lmi, nonlinear, realtime) or f = sum
 ("sum": linear, socp_sum).  Given (y, nu), z is taken from stationarity,
 z = grad f + G^T y + J (nu_U - nu_L) - E^T nu_f + E^T nu_x (E picks the normal components),
 so the dual function equals L at lambda and the duality gap is f(lambda) - L(lambda) (the
-sum of the complementarity products).  Three relative numbers decide ``holds``:
+sum of the complementarity products).  Sign of y: g enters L as +y^T g, so by the envelope
+theorem y = d f*/d g [N for "quadratic" (f in N^2), 1 for "sum"], the change of the optimal
+objective per unit of extra load g (not per unit of -g); where f* has a kink (a limit that
+binds on one side only) y is a subgradient: f*(g + d) >= f*(g) + y^T d.  Three relative numbers decide ``holds``:
 
     primal_residual  max(|G lambda + g|_inf, cone violation, f_min/f_max shortfall) / s,
                      and per joint (torque-limit excess) / (s ||J_:,j||_1)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from ..checks import check_vector
+from ..checks import check_vector, unit_vector
 from ..errors import InputError
 from ..grasp import Grasp
 from ..problem import ForceProblem, Solution
@@ -201,8 +201,8 @@ class CapacitySolver:
             return Capacity(
                 p, d, g0, float("nan"), "infeasible", info={"reason": self._base_reason}
             )
-        norm = float(np.linalg.norm(d))
-        du = d / norm
+        du = unit_vector("direction", d, d.shape[0])  # scaled before squaring: any size
+        norm = float(d @ du)  # ||d|| without squaring d (1e200 or 1e-200 entries)
         inside = self._Ur @ (self._Ur.T @ du)
         if np.linalg.norm(du - inside) > 1e-9:
             return Capacity(

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import GraspForceError
+from .safe_text import terminal_safe
 
 __all__ = ["main"]
 
@@ -62,7 +63,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return code
     except GraspForceError as e:
-        print(f"graspforce {args.command}: error: {e}", file=sys.stderr)
+        # one line, whatever user text the message quotes (names, paths, keys)
+        print(f"graspforce {args.command}: error: {terminal_safe(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

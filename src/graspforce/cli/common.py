@@ -13,6 +13,7 @@ from .. import __version__
 from ..gripfile import load_grasp_file
 from ..problem import ForceProblem, Solution
 from ..sources import parse_source
+from .safe_text import terminal_safe
 
 __all__ = [
     "MAX_SEGMENTS",
@@ -40,7 +41,8 @@ def resolve_target(arg: str, model: str = "hard") -> Target:
     source = parse_source(arg, default_model=model)
     if isinstance(source, Path):
         gf = load_grasp_file(source)
-        return Target(gf.problem, gf.wrench, gf.name, gf.method)
+        # the file's name is user text: every command prints it, escaped (safe_text)
+        return Target(gf.problem, gf.wrench, terminal_safe(gf.name), gf.method)
     from .. import scenarios
 
     sc = scenarios.paper_grasp(source.name, model=source.model)
