@@ -72,9 +72,7 @@ def test_huge_normal_grasp_solves_like_the_unit_one():
         np.testing.assert_allclose(a.lam, b.lam, atol=1e-12)
 
 
-@pytest.mark.parametrize(
-    "tangent", [[1e-200, 0, 1e-200], [1e250, 0, 1e250], [3e-310, 0, 0]]
-)
+@pytest.mark.parametrize("tangent", [[1e-200, 0, 1e-200], [1e250, 0, 1e250], [3e-310, 0, 0]])
 def test_tangent_of_any_size(tangent):
     """A tangent only gives a direction; its size (even subnormal ones beside a zero) does not
     matter as long as it has a normal-sized entry; all-subnormal ones are refused."""
@@ -174,6 +172,10 @@ def test_non_regular_files_are_named(tmp_path, capsys):
         assert code == 2
         line = _one_error_line(err)
         assert kind in line and "not a regular file" in line and "not found" not in line, line
+    plain_dir = tmp_path / "grasps"  # no suffix: not taken for a file, still named
+    plain_dir.mkdir()
+    code, _, err = _run(["solve", str(plain_dir)], capsys)
+    assert code == 2 and "is a directory, not a grasp file" in _one_error_line(err)
     missing = tmp_path / "missing.json"
     code, _, err = _run(["solve", str(missing)], capsys)
     assert code == 2 and "not found" in _one_error_line(err)
@@ -280,8 +282,8 @@ def test_same_words_through_the_api_and_the_cli(tmp_path, capsys, field, value, 
         api()
     api_message = str(e.value)
     if field in ("mu", "normal", "position"):
-        text = ONE.replace(f"{field}: " + {"mu": "1", "normal": "[0,0,1]",
-                                           "position": "[0,0,0]"}[field], f"{field}: {value}")  # fmt: skip
+        given = {"mu": "1", "normal": "[0,0,1]", "position": "[0,0,0]"}[field]
+        text = ONE.replace(f"{field}: {given}", f"{field}: {value}")
     elif field == "wrench":
         text = ONE.replace("wrench: [0,0,-1,0,0,0]", f"wrench: {value}")
     else:

@@ -28,8 +28,8 @@ class Raw(str):
 
 
 CONTROL_TEXT = st.text(
-    alphabet=st.sampled_from(list("ab é😀") + ["\x1b", "\u202e", "\n", "\t", "\x00", "\x7f",
-                                                "\u2028", "\x85", '"', "\\", ":", "#", "'"]),
+    alphabet=st.sampled_from([*"ab é😀", "\x1b", "\u202e", "\n", "\t", "\x00", "\x7f",
+                              "\u2028", "\x85", '"', "\\", ":", "#", "'"]),
     max_size=12,
 )  # fmt: skip
 HUGE_INT = st.integers(300, 12_000).map(lambda n: Raw("1" * n))
@@ -99,7 +99,9 @@ def _json_text(obj) -> str:
     if isinstance(obj, Raw):
         return str(obj)
     if isinstance(obj, dict):
-        return "{" + ", ".join(f"{json.dumps(str(k))}: {_json_text(v)}" for k, v in obj.items()) + "}"
+        return (
+            "{" + ", ".join(f"{json.dumps(str(k))}: {_json_text(v)}" for k, v in obj.items()) + "}"
+        )
     if isinstance(obj, list):
         return "[" + ", ".join(_json_text(v) for v in obj) + "]"
     if isinstance(obj, float) and obj != obj:

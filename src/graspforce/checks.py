@@ -42,6 +42,7 @@ COEFFICIENT_RANGE = (1e-6, 1e6)
 #: subnormals, with too few significant bits to say where it points.
 SMALLEST_NORMAL = float(np.finfo(np.float64).tiny)
 
+
 def describe(value: object) -> str:
     """A short, terminal-safe description of a value that is not a number: its kind and
     (truncated) repr, e.g. ``str '0.6'``, ``bool True``, ``null``, ``an integer of 400 digits``."""

@@ -29,7 +29,14 @@ from typing import Literal
 
 import numpy as np
 
-from .checks import SMALLEST_NORMAL, check_coefficient, check_int, check_positive, check_vector, unit_vector
+from .checks import (
+    SMALLEST_NORMAL,
+    check_coefficient,
+    check_int,
+    check_positive,
+    check_vector,
+    unit_vector,
+)
 from .errors import InputError
 
 __all__ = [

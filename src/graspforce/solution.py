@@ -21,7 +21,8 @@ so the dual function equals L at lambda and the duality gap is f(lambda) - L(lam
 sum of the complementarity products).  Sign of y: g enters L as +y^T g, so by the envelope
 theorem y = d f*/d g [N for "quadratic" (f in N^2), 1 for "sum"], the change of the optimal
 objective per unit of extra load g (not per unit of -g); where f* has a kink (a limit that
-binds on one side only) y is a subgradient: f*(g + d) >= f*(g) + y^T d.  Three relative numbers decide ``holds``:
+binds on one side only) y is a subgradient: f*(g + d) >= f*(g) + y^T d.
+Three relative numbers decide ``holds``:
 
     primal_residual  max(|G lambda + g|_inf, cone violation, f_min/f_max shortfall) / s,
                      and per joint (torque-limit excess) / (s ||J_:,j||_1)

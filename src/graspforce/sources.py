@@ -53,6 +53,13 @@ def parse_source(text: str, default_model: str = "hard") -> PaperGraspName | Pat
         return PaperGraspName(name, model)
     if path.suffix.lower() in GRASP_FILE_SUFFIXES or path.is_file():
         return path
+    if path.exists():  # a directory, FIFO or device: say what it is, not "neither"
+        from .textload import not_regular_kind
+
+        raise InputError(
+            f"{text!r} is {not_regular_kind(path)}, not a grasp file (.json/.yaml) nor a "
+            f"paper grasp; paper grasps: {', '.join(GRASPS)} (optionally :hard or :soft)"
+        )
     raise InputError(
         f"{text!r} is neither a grasp file (.json/.yaml) nor a paper grasp; "
         f"paper grasps: {', '.join(GRASPS)} (optionally :hard or :soft)"

@@ -34,6 +34,7 @@ __all__ = [
     "MAX_JSON_BYTES",
     "MAX_YAML_BYTES",
     "load_data",
+    "not_regular_kind",
     "loads_json",
     "loads_yaml",
 ]
@@ -82,9 +83,7 @@ MAX_INT_DIGITS = 400
 
 
 def _integer_too_long(digits: int, where: str = "") -> InputError:
-    return InputError(
-        f"an integer of {digits} digits{where} is beyond the float range (~1.8e308)"
-    )
+    return InputError(f"an integer of {digits} digits{where} is beyond the float range (~1.8e308)")
 
 
 def _json_int(text: str) -> int:
@@ -149,9 +148,7 @@ def _yaml_loader():
                         f"{type(key).__name__} ({_at(key_node.start_mark)})"
                     ) from None
                 if dup:
-                    raise InputError(
-                        f"duplicate key {key!r} ({_at(key_node.start_mark)})"[:300]
-                    )
+                    raise InputError(f"duplicate key {key!r} ({_at(key_node.start_mark)})"[:300])
                 seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
@@ -223,7 +220,7 @@ def loads_yaml(text: str, where: str = "input") -> Any:
     return data
 
 
-def _not_regular(path: Path) -> str:
+def not_regular_kind(path: Path) -> str:
     """What ``path`` is when it is not a regular file ("a directory", "a FIFO", ...)."""
     import stat
 
@@ -249,7 +246,7 @@ def load_data(path: str | Path, what: str = "file") -> Any:
             raise InputError(f"{what} not found: {path}{broken}")
         if not path.is_file():
             raise InputError(
-                f"{what} {path} is {_not_regular(path)}, not a regular file: "
+                f"{what} {path} is {not_regular_kind(path)}, not a regular file: "
                 "give a .json or .yaml file"
             )
     except OSError as e:
