@@ -11,8 +11,9 @@ The files are written to a temporary directory.
 
 Rows: ``cli`` runs ``python -m graspforce solve FILE`` in a fresh process (wall time, its
 user+sys CPU time, and its peak resident memory from resource.getrusage, interpreter start and
-imports included); ``api`` times load_grasp_file + gf.solve in this process, with the peak of
-Python/numpy memory traced by tracemalloc (Clarabel's own allocations are not traced).  The
+imports included); ``api`` times load_grasp_file + gf.solve in this process, untraced, then
+repeats them under tracemalloc for the peak of Python/numpy memory (Clarabel's own
+allocations are not traced).  The
 machine's load average is printed: on a shared machine wall time is the CPU time times the
 contention.  Figures, not tests.
 """
@@ -34,6 +35,7 @@ import numpy as np
 
 import graspforce as gf
 from graspforce.gripfile import load_grasp_file
+from graspforce.solvers import clear_cache
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -75,15 +77,22 @@ def cli_row(path: Path) -> dict:
 
 
 def api_row(path: Path) -> dict:
-    """load_grasp_file + gf.solve in this process, tracemalloc's peak."""
-    tracemalloc.start()
+    """load_grasp_file + gf.solve in this process: timed untraced, then traced once more for
+    tracemalloc's peak (tracing slows the allocation-heavy JSON parse several times)."""
     t0, c0 = time.perf_counter(), time.process_time()
     gfile = load_grasp_file(path)
     t1 = time.perf_counter()
     sol = gf.solve(gfile.problem, gfile.wrench)
     t2, c2 = time.perf_counter(), time.process_time()
+    del gfile
+    clear_cache()
+    tracemalloc.start()
+    traced = load_grasp_file(path)
+    gf.solve(traced.problem, traced.wrench)
     peak = tracemalloc.get_traced_memory()[1] / 2**20
     tracemalloc.stop()
+    del traced
+    clear_cache()
     return {"wall_s": t2 - t0, "cpu_s": c2 - c0, "peak_mb": peak, "load_s": t1 - t0,
             "solve_s": t2 - t1, "status": sol.status}  # fmt: skip
 

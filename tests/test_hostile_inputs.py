@@ -332,6 +332,19 @@ def test_large_grasp_memory_is_linear(tmp_path, capsys):
     assert per_contact[1] < 1.5 * per_contact[0], per_contact
 
 
+@pytest.mark.parametrize("mu", ["[0.5, 0.6]", "[0.5]", "[[0.5]]", "{a: 1}"])
+def test_a_list_where_one_number_belongs(tmp_path, capsys, mu):
+    """One contact's mu given as a list beside plain ones: the one-pass loader must not
+    build a ragged array (a ValueError traceback); the API's words name the contact."""
+    f = tmp_path / "m.yaml"
+    f.write_text(
+        ONE.replace("mu: 1}", f"mu: {mu}}}\n  - {{position: [0,0,1], normal: [0,0,-1], mu: 1}}")
+    )
+    code, _, err = _run(["solve", str(f)], capsys)
+    assert code == 2
+    assert "contact 1: friction coefficient mu must be" in _one_error_line(err)
+
+
 def test_vectorised_loader_matches_the_api(tmp_path):
     """The loader's one-pass contacts equal those the API builds one by one."""
     import json
@@ -400,3 +413,14 @@ def test_equilibrium_multipliers_are_d_objective_d_g(case):
     assert np.isclose(forward, backward, rtol=1e-3)  # smooth along the load ...
     assert np.isclose(y @ along_load, forward, rtol=1e-3), (y @ along_load, forward)  # ... = y . d
     assert abs(y @ along_load) > 0.1 * f0 / np.linalg.norm(g)  # a sign error could not pass
+
+
+@pytest.mark.parametrize("where", ["position", "center"])
+def test_coordinates_beyond_a_thousand_kilometres_are_refused(where):
+    """A moment arm of 1e300 m squares past the double range: refused, naming the bound."""
+    far = [0.0, 0.0, 1e300]
+    with pytest.raises(InputError, match=r"within \+/-1e\+06 m"):
+        if where == "position":
+            gf.Contact(far, [0, 0, 1], mu=0.5)
+        else:
+            gf.Grasp([gf.Contact([0, 0, 0], [0, 0, 1], mu=0.5)], center=far)

@@ -70,10 +70,14 @@ VECTOR3 = mostly(
     st.one_of(st.lists(VALUE, min_size=3, max_size=3), TREE),
 )
 CONTACT = st.fixed_dictionaries(
-    {"position": VECTOR3, "normal": VECTOR3, "mu": mostly(st.floats(0.1, 1.5), VALUE)},
+    {
+        "position": VECTOR3,
+        "normal": VECTOR3,
+        "mu": mostly(st.floats(0.1, 1.5), st.one_of(VALUE, VECTOR3, TREE)),
+    },
     optional={
         "model": st.sampled_from(["hard", "soft", "soft", "rubber", 1, None]),
-        "torsion": mostly(st.floats(1e-3, 1e-2), VALUE),
+        "torsion": mostly(st.floats(1e-3, 1e-2), st.one_of(VALUE, VECTOR3, TREE)),
         "tangent": VECTOR3,
     },
 )

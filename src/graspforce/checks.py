@@ -21,8 +21,10 @@ from .errors import DimensionError, InputError
 
 __all__ = [
     "COEFFICIENT_RANGE",
+    "MAX_COORDINATE",
     "SMALLEST_NORMAL",
     "check_coefficient",
+    "check_coordinates",
     "check_finite",
     "check_int",
     "check_matrix",
@@ -37,6 +39,10 @@ __all__ = [
 #: Friction coefficients accepted (mu, and mu_t [m]): outside this range the cone scaling
 #: (mu, 1/mu, 1/mu_t) and the certificate leave the double range (1/5e-324 is inf).
 COEFFICIENT_RANGE = (1e-6, 1e6)
+
+#: Largest |coordinate| [m] of a contact position or a grasp centre: moment arms beyond it
+#: square past the double range in the cone and equilibrium arithmetic (1e6 m is 1,000 km).
+MAX_COORDINATE = 1e6
 
 #: Smallest positive normal double: a direction whose entries are all below it is made of
 #: subnormals, with too few significant bits to say where it points.
@@ -270,3 +276,14 @@ def check_int(
     if (low is not None and value < low) or (high is not None and value > high):
         raise InputError(f"{name} must be {allowed}, got {value!r}")
     return int(value)
+
+
+def check_coordinates(name: str, value: object) -> np.ndarray:
+    """A (3,) point [m] as float64, each coordinate finite and within +/-MAX_COORDINATE."""
+    point = check_vector(name, value, 3)
+    if np.abs(point).max() > MAX_COORDINATE:
+        raise InputError(
+            f"{name} must have coordinates within +/-{MAX_COORDINATE:g} m, got "
+            f"{np.array2string(point, precision=3)}"
+        )
+    return point

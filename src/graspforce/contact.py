@@ -32,6 +32,7 @@ import numpy as np
 from .checks import (
     SMALLEST_NORMAL,
     check_coefficient,
+    check_coordinates,
     check_int,
     check_positive,
     check_vector,
@@ -142,7 +143,7 @@ class Contact:
     frame: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        position = check_vector("contact position", self.position, 3)
+        position = check_coordinates("contact position [m]", self.position)
         if self.model not in _MODELS:
             raise InputError(f"contact model must be 'hard' or 'soft', got {self.model!r}")
         mu = check_coefficient("friction coefficient mu", self.mu)

@@ -21,7 +21,7 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
-from .checks import check_vector
+from .checks import check_coordinates
 from .contact import Contact
 from .errors import InputError
 
@@ -121,7 +121,7 @@ class Grasp:
                     f"got {type(c).__name__}"
                 )
         self.contacts: tuple[Contact, ...] = contacts
-        self.center = check_vector("grasp center", center, 3)
+        self.center = check_coordinates("grasp center [m]", center)
         self.center.setflags(write=False)
 
     def __repr__(self) -> str:

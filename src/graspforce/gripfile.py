@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import COEFFICIENT_RANGE, describe, first_non_number
+from .checks import COEFFICIENT_RANGE, MAX_COORDINATE, describe, first_non_number
 from .contact import Contact, contact_frames
 from .errors import InputError
 from .grasp import Grasp
@@ -135,9 +135,13 @@ def _coefficients(values: list) -> np.ndarray | None:
     """Friction coefficients as floats when every one is a number in COEFFICIENT_RANGE."""
     if first_non_number(values) is not None:
         return None
-    arr = np.array(values, dtype=np.float64)
+    try:  # a list where one number belongs (mu: [0.5]) is for Contact to explain
+        arr = np.array(values, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        return None
     low, high = COEFFICIENT_RANGE
-    return arr if ((arr >= low) & (arr <= high)).all() else None
+    ok = arr.shape == (len(values),) and ((arr >= low) & (arr <= high)).all()
+    return arr if ok else None
 
 
 def _contacts_at_once(raw: list[dict]) -> list[Contact] | None:
@@ -154,6 +158,8 @@ def _contacts_at_once(raw: list[dict]) -> list[Contact] | None:
     mu = _coefficients([rc["mu"] for rc in raw])
     torsion = [rc.get("torsion") for rc in raw]
     if positions is None or normals is None or mu is None:
+        return None
+    if np.abs(positions).max() > MAX_COORDINATE:
         return None
     if any(t is None for t, md in zip(torsion, models) if md == "soft"):
         return None

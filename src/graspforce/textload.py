@@ -34,9 +34,9 @@ __all__ = [
     "MAX_JSON_BYTES",
     "MAX_YAML_BYTES",
     "load_data",
-    "not_regular_kind",
     "loads_json",
     "loads_yaml",
+    "not_regular_kind",
 ]
 
 #: Largest JSON input file [bytes] (a grasp file of 10 000 contacts is about 0.8 MB).
