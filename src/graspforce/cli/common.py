@@ -16,6 +16,7 @@ from ..core.problem import ForceProblem
 from ..core.solution import Solution
 from ..io.gripfile import load_grasp_file
 from ..io.sources import parse_source
+from .safe_text import terminal_safe
 
 __all__ = [
     "MAX_SEGMENTS",
@@ -95,7 +96,8 @@ def resolve_target(arg: str, model: str = "hard") -> Target:
     source = parse_source(arg, default_model=model)
     if isinstance(source, Path):
         gf = load_grasp_file(source)
-        return Target(gf.problem, gf.wrench, gf.name, gf.method)
+        # the file's name is user text: every command prints it, escaped (safe_text)
+        return Target(gf.problem, gf.wrench, terminal_safe(gf.name), gf.method)
     from .. import scenarios
 
     status(f"building the {source.name} scenario (hand posture by inverse kinematics)")
