@@ -7,6 +7,13 @@ solver must never "balance" them by projection), times the solve, computes the r
 objective, and downgrades an "optimal" answer that fails the exact-constraint check (or
 whose :class:`~graspforce.Certificate` does not hold) to "numerical_error", so no method can
 return forces that break a constraint, or are not optimal, unannounced.
+
+An exact method (``farkas_fallback = True``: its feasible set is the conic form's, exact
+cones and every limit) that ends without a verdict ("numerical_error" or "max_iterations",
+or "infeasible" with a ray that does not hold) asks the conic form's Farkas alternative (:class:`~graspforce.solvers.farkas.FarkasRay`):
+just past a grasp's capacity an interior-point method stalls where a ray exists, and a ray
+that holds is a proof, whatever the method's own iterations did.  The answer is then
+"infeasible" with that ray; otherwise the method's own status stands.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ import numpy as np
 
 from ..problem import ForceProblem
 from ..solution import Certificate, Solution
+from .farkas import FarkasRay
 
 __all__ = ["MethodSolver", "RawResult"]
 
@@ -39,6 +47,10 @@ class MethodSolver:
     name: ClassVar[str] = ""
     #: True: objective reported is ||lambda||^2; False: sum of normal forces (LP methods).
     quadratic: ClassVar[bool] = True
+    #: True: the method's feasible set is the conic form's (module docstring)
+    farkas_fallback: ClassVar[bool] = False
+    #: undecided statuses the Farkas fallback may settle
+    _UNDECIDED: ClassVar[tuple[str, ...]] = ("numerical_error", "max_iterations")
 
     def __init__(self, problem: ForceProblem, **options: Any) -> None:
         self.problem = problem
@@ -65,7 +77,38 @@ class MethodSolver:
             lam, status, iterations, info = raw[:4]
             cert = raw[4] if len(raw) > 4 else None
         elapsed = time.perf_counter() - start
-        return self.finish(g, lam, status, iterations, info, elapsed, cert)
+        sol = self.finish(g, lam, status, iterations, info, elapsed, cert)
+        if self.farkas_fallback and self._undecided(sol) and "farkas" not in info:
+            sol = self._settle(sol, start)
+        return sol
+
+    def _undecided(self, sol: Solution) -> bool:
+        """No verdict, or an "infeasible" one without a ray that holds."""
+        if sol.status == "infeasible":
+            return sol.certificate is None or not sol.certificate.holds
+        return sol.status in self._UNDECIDED
+
+    def _farkas_ray(self) -> FarkasRay:
+        """The problem's Farkas alternative, set up on first use (only undecided loads pay)."""
+        if getattr(self, "_farkas", None) is None:
+            self._farkas = FarkasRay(self.problem)
+        return self._farkas
+
+    def _settle(self, sol: Solution, start: float) -> Solution:
+        """An undecided answer: "infeasible" when the Farkas alternative gives a ray that holds
+        (module docstring), else the answer as it was, with the verdict in its info."""
+        verdict, cert = self._farkas_ray()(sol.wrench)
+        info = sol.info
+        info["farkas"] = verdict
+        if cert is None or not cert.holds:
+            sol.solve_time = time.perf_counter() - start
+            return sol
+        info["undecided_status"] = sol.status
+        info["certificate"] = "Farkas ray of the conic form's alternative"
+        info["reason"] = f"{self.name} stopped at {sol.status}; a Farkas ray proves the load infeasible"
+        lam = np.full(self.problem.n_vars, np.nan)
+        return self.finish(sol.wrench, lam, "infeasible", sol.iterations, info,
+                           time.perf_counter() - start, cert)  # fmt: skip
 
     def finish(
         self,

@@ -13,7 +13,10 @@ Certificate.  Clarabel's duals of the equilibrium and limit rows are the multipl
 times sigma^(p-1) they belong to the unscaled problem.  The friction rows' duals are not
 needed: the certificate takes the cone duals from stationarity and checks them against the
 EXACT dual cones, so ``lmi``'s PSD blocks are judged by the same test as ``socp``'s SOCs.
-An answer is "optimal" only when that certificate holds.
+An answer is "optimal" only when that certificate holds; when Clarabel stops short
+(NumericalError, MaxIterations), the base class asks the conic form's Farkas alternative
+(:mod:`.farkas`, :mod:`.base`), which decides the loads just past a grasp's capacity
+that Clarabel's own infeasibility detection cannot.
 """
 
 from __future__ import annotations
@@ -29,7 +32,6 @@ from ..errors import InputError, SolverError
 from ..problem import ForceProblem
 from ..solution import Certificate
 from .base import MethodSolver, RawResult
-from .farkas import FarkasRay
 
 __all__ = ["ClarabelMethod", "map_status", "settings"]
 
@@ -42,6 +44,8 @@ class ClarabelMethod(MethodSolver):
     """
 
     objective_kind = "quadratic"
+    #: an undecided answer asks the conic form's Farkas alternative (solvers/base.py)
+    farkas_fallback = True
 
     def __init__(self, problem: ForceProblem, **options: Any) -> None:
         super().__init__(problem, **options)
@@ -49,7 +53,6 @@ class ClarabelMethod(MethodSolver):
         friction = self._friction(form)
         rows = form.rows(friction)
         self._n_friction = friction[0].shape[0]
-        self._farkas = FarkasRay(problem)  # set up only if Clarabel stalls (see _stalled)
         P, q = form.objective(self.objective_kind)
         try:
             self._solver = clarabel.DefaultSolver(
@@ -89,21 +92,7 @@ class ClarabelMethod(MethodSolver):
             )
         elif status == "infeasible":
             cert = Certificate.from_ray(self.problem, g, **self.form.multipliers(duals, 1.0))
-        elif status == "numerical_error":
-            status, cert = self._stalled(g, info)
         return lam, status, int(result.iterations), info, cert
-
-    def _stalled(self, g: np.ndarray, info: dict[str, Any]) -> tuple[str, Certificate | None]:
-        """Clarabel stopped short (NumericalError and the like): ask the conic form's
-        feasibility problem (solvers/farkas.py), which decides some loads the method's own
-        program cannot (paper tripod SF sweep, row 177).  Only a Farkas ray that holds turns
-        the answer into "infeasible"; otherwise it stays "numerical_error"."""
-        verdict, cert = self._farkas(g)
-        if cert is not None and cert.holds:
-            info["certificate"] = "Farkas ray of the conic form's feasibility problem"
-            return "infeasible", cert
-        info["reason"] = f"Clarabel stopped short; the feasibility problem is {verdict}"
-        return "numerical_error", None
 
     def _zero_answer(self, g: np.ndarray) -> RawResult:
         """A zero load with no minimum normal force: lambda = 0 exactly (and y = 0 proves it)."""

@@ -166,6 +166,8 @@ class NonlinearSolver(MethodSolver):
     certify the answer; default 3).
     """
 
+    farkas_fallback = True  # an undecided answer asks the conic form's alternative (base.py)
+
     def __init__(
         self,
         problem: ForceProblem,
@@ -407,6 +409,7 @@ class NonlinearSolver(MethodSolver):
         """Phase 1 found no feasible point: "infeasible" only with a Farkas ray that holds
         (Clarabel's, from the conic form: solvers/farkas.py), else "numerical_error"."""
         verdict, cert = self._farkas(g)
+        info["farkas"] = verdict  # asked once: the base class's fallback need not ask again
         if cert is not None and cert.holds:
             info["certificate"] = "Farkas ray of the conic form (Clarabel)"
             return None, "infeasible", iterations, info, cert
