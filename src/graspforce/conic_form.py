@@ -48,6 +48,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "LIMITS",
+    "RETRY_SETTINGS",
     "ConicForm",
     "LinearLimit",
     "Rows",
@@ -337,6 +338,23 @@ def settings(**overrides: Any) -> clarabel.DefaultSettings:
     for key, value in overrides.items():
         setattr(s, key, value)
     return s
+
+
+#: Settings a Clarabel method retries with, in turn, when its first answer is not certified
+#: (an "optimal" whose certificate does not hold, NumericalError, MaxIterations, ...).
+#: Clarabel regularises its KKT matrix by a static 1e-8 and relies on iterative refinement
+#: to undo it; when torque limits are a tiny fraction of the load (0.01-0.1 N m beside
+#: 1e9 N: rows whose right-hand side is 1e-11 of the unit-scaled data, so the feasible set is
+#: a slab that thin), refinement cannot, and the iterates stop with a cone violation of
+#: ~1e-6 s (AlmostSolved) or at NumericalError.  A smaller regularisation solves those to a
+#: certified optimum (tests/test_numerical_edges.py); the default stays, because a
+#: rank-deficient G (two hard contacts: dependent equilibrium rows) needs it.  The last
+#: retry drops Ruiz equilibration, which rescales those rows by up to 1e11.
+RETRY_SETTINGS: tuple[dict[str, Any], ...] = (
+    {"static_regularization_constant": 1e-10},
+    {"static_regularization_constant": 1e-12},
+    {"equilibrate_enable": False},
+)
 
 
 _CLARABEL_STATUS = {

@@ -27,10 +27,17 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..conic_form import ConicForm, load_scale, map_status, settings, status_name
+from ..conic_form import (
+    RETRY_SETTINGS,
+    ConicForm,
+    load_scale,
+    map_status,
+    settings,
+    status_name,
+)
 from ..errors import InputError, SolverError
 from ..problem import ForceProblem
-from ..solution import Certificate
+from ..solution import Certificate, Solution
 from .base import MethodSolver, RawResult
 
 __all__ = ["ClarabelMethod", "map_status", "settings"]
@@ -54,14 +61,24 @@ class ClarabelMethod(MethodSolver):
         rows = form.rows(friction)
         self._n_friction = friction[0].shape[0]
         P, q = form.objective(self.objective_kind)
+        self._data = (P, q, rows.A.tocsc(), rows.b, rows.cones)
+        self._settings = dict(options)  # Clarabel's (a subclass may keep others in .options)
+        self._solver = self._build(options)
+        self._retries: dict[int, Any] = {}  # built on first use (see _solve)
+
+    def _build(self, options: dict[str, Any]) -> Any:
+        """A Clarabel solver of this method's program with the given settings."""
         try:
-            self._solver = clarabel.DefaultSolver(
-                P, q, rows.A.tocsc(), rows.b, rows.cones, settings(**options)
-            )
+            return clarabel.DefaultSolver(*self._data, settings(**options))
         except (AttributeError, TypeError, ValueError) as e:
             raise InputError(f"bad Clarabel setting for method {self.name!r}: {e}") from e
         except Exception as e:  # Clarabel raises plain exceptions from Rust
             raise SolverError(f"Clarabel could not set up method {self.name!r}: {e}") from e
+
+    def _retry_solver(self, i: int) -> Any:
+        if i not in self._retries:
+            self._retries[i] = self._build({**self._settings, **RETRY_SETTINGS[i]})
+        return self._retries[i]
 
     def _friction(self, form: ConicForm) -> tuple[sparse.spmatrix, list[Any]]:
         """Friction rows (b = 0) and their cones."""
@@ -76,8 +93,24 @@ class ClarabelMethod(MethodSolver):
         if sigma == 0.0 and self.form.zero_is_feasible():
             return self._zero_answer(g)
         sigma = sigma if sigma > 0 else 1.0  # zero load, limits exclude lambda = 0
-        self._solver.update(b=self.form.rhs(g, sigma, self._n_friction))
-        result = self._solver.solve()
+        b = self.form.rhs(g, sigma, self._n_friction)
+        first = self._attempt(self._solver, g, sigma, b)
+        if self._decided(g, first):
+            return first
+        iterations = first[2]
+        for i, retry in enumerate(RETRY_SETTINGS):  # conic_form.RETRY_SETTINGS: why
+            raw = self._attempt(self._retry_solver(i), g, sigma, b)
+            iterations += raw[2]
+            if self._decided(g, raw):
+                raw[3].update(retry=retry, first_status=first[3]["solver_status"])
+                return raw[0], raw[1], iterations, raw[3], raw[4]
+        return first[0], first[1], iterations, first[3], first[4]
+
+    def _attempt(self, solver: Any, g: np.ndarray, sigma: float, b: np.ndarray) -> RawResult:
+        """One Clarabel solve of the load g (right-hand side b = rhs / sigma) and its answer:
+        forces moved onto the equilibrium plane, with their certificate or ray."""
+        solver.update(b=b)
+        result = solver.solve()
         status = map_status(result.status)
         info: dict[str, Any] = {"solver_status": status_name(result.status)}
         lam = cert = None
@@ -93,6 +126,16 @@ class ClarabelMethod(MethodSolver):
         elif status == "infeasible":
             cert = Certificate.from_ray(self.problem, g, **self.form.multipliers(duals, 1.0))
         return lam, status, int(result.iterations), info, cert
+
+    def _decided(self, g: np.ndarray, raw: RawResult) -> bool:
+        """A certified optimum (certificate holds, exact-constraint check passes) or an
+        infeasible answer whose ray holds: no retry can improve on it."""
+        lam, status, cert = raw[0], raw[1], raw[4]
+        if cert is None or not cert.holds:
+            return False
+        if status == "infeasible":
+            return True
+        return status == "optimal" and Solution(self.problem, g, lam, status, self.name).check()
 
     def _zero_answer(self, g: np.ndarray) -> RawResult:
         """A zero load with no minimum normal force: lambda = 0 exactly (and y = 0 proves it)."""
