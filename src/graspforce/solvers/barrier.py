@@ -46,7 +46,15 @@ Options: ``f_min`` [N] (default: the problem's min_normal), ``f_max`` (default 1
 load's largest component [N]), ``k`` (SynGrasp's 0.01; here relative to the load, k = k x
 max(|g|_inf, f_min), so the answer scales with the load), ``tol`` (1e-7).  Minimisation:
 scipy's exact-Hessian trust region (``trust-exact``, analytic gradient and Hessian) from
-y = 0 (the pseudoinverse solution).  The status is ``optimal`` when the cost's own
+y = 0 (the pseudoinverse solution), in units of the load's scale s = max(|g|_inf, f_min,
+f_max / 10) (lambda = s lambda^; V is homogeneous of degree -2, so V's size, the trust radius
+and the iteration count are the same for a micronewton and a meganewton load, and the
+answer scales exactly with it).  k continuation: when the stationary point breaks an exact
+constraint it lies where v is its quadratic continuation (s > -k), which is coarser than
+a narrow feasible set (mu = 1e-3, a torque window 1e-3 of the load); k is then divided by
+10 and the minimisation continued from there, at most 6 times (``info["k"]`` is the k
+used).  v does not depend on k below -k, so an answer whose constraints all have slack
+beyond k is Bicchi's minimiser whatever k.  The status is ``optimal`` when the cost's own
 stationarity holds, ||dV/dy||_inf <= tol sum_ij |v'(sigma_ij)| (the gradient cancels to
 round-off relative to its terms), and the forces pass the exact-constraint check (a
 stationary point outside the feasible set means the load is probably infeasible: the
@@ -68,6 +76,10 @@ from .base import MethodSolver, RawResult
 from .registry import register
 
 __all__ = ["BarrierSolver", "barrier_terms"]
+
+#: k's continuation when the stationary point breaks a constraint: k x 0.1, at most 6 times
+#: (down to 1e-6 of the given k; a load still unheld then is probably infeasible)
+_K_SHRINK, _K_STEPS = 0.1, 7
 
 
 def barrier_terms(s: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -169,8 +181,14 @@ class BarrierSolver(MethodSolver):
         self._pos, self._scale = pos, scale
         self._real = pos < p.n_vars
 
-    def cost(self, lam: np.ndarray, f_max: float, k: float) -> tuple[float, np.ndarray, np.ndarray]:
+    def cost(
+        self, lam: np.ndarray, f_max: float, k: float, unit: float = 1.0
+    ) -> tuple[float, np.ndarray, np.ndarray]:
         """(V, dV/dlambda (m,), d2V/dlambda2 (m, m)) at stacked forces lambda.
+
+        ``unit`` [N]: lambda, f_max and k are in units of it (the problem's own f_min and
+        torque limits are divided by it); 1 for SI units.  V is homogeneous of degree -2
+        (v(c s; c k) = v(s; k) / c^2, for both branches), so V_SI(c lambda) = V(lambda) / c^2.
 
         Per contact, with f = (l_n, l_t, l_o) and u = S lambda_i (module docstring), unit
         vectors f^ and u^, e_n the normal axis: d sigma_1 = -e_n, d sigma_2 = (f^, 0),
@@ -185,8 +203,9 @@ class BarrierSolver(MethodSolver):
         nu = np.linalg.norm(U, axis=1)
         ln = L[:, 0]
         sig = np.concatenate(
-            [self.f_min - ln, nf - f_max, nu * self.cos_mu - ln, self.rows @ lam - self.rhs]
-        )
+            [self.f_min / unit - ln, nf - f_max, nu * self.cos_mu - ln,
+             self.rows @ lam - self.rhs / unit]
+        )  # fmt: skip
         v, dv, d2v = barrier_terms(sig, k)
         fhat = np.zeros_like(L)
         fhat[:, :3] = L[:, :3] / np.where(nf > 0, nf, 1.0)[:, None]
@@ -225,42 +244,66 @@ class BarrierSolver(MethodSolver):
         )
         scale = scale if scale > 0 else 1.0  # no load, no margins: 1 N
         f_max = 10.0 * scale if self.f_max is None else float(self.f_max)
-        k = self.k * scale
-        base = -p.pinv @ g
+        # the minimisation runs in units of the load's own scale (lambda = scale lambda^):
+        # V's values, gradient and Hessian then have size 1 whatever the load, so the trust
+        # region's radius, its tolerances and the iteration count do not depend on the load
+        # (in SI units they scale as scale^-2, ^-3, ^-4: a 1e6 N load left the trust region
+        # at radius 1 N crawling towards forces of 1e6 N until its 500 iterations ran out)
+        f_hat = f_max / scale
+        base = -(p.pinv @ g) / scale
         N = self.N
         if N.shape[1] == 0:  # no internal forces: the pseudoinverse answer is the only one
-            V = self.cost(base, f_max, k)[0]
-            return base, "optimal", 0, {"barrier_cost": V, "stationarity": 0.0}
-
-        def fun(y: np.ndarray) -> tuple[float, np.ndarray]:
-            V, gl, _ = self.cost(base + N @ y, f_max, k)
-            return V, N.T @ gl
-
-        def hess(y: np.ndarray) -> np.ndarray:
-            return N.T @ self.cost(base + N @ y, f_max, k)[2] @ N
-
-        # V is convex (v convex increasing, each sigma convex): an exact-Hessian trust region
-        # converges quadratically near the minimum; gtol tiny, stationarity tested below
-        opts = {"gtol": 1e-300, "maxiter": 500}
-        res = minimize(
-            fun, np.zeros(N.shape[1]), jac=True, hess=hess, method="trust-exact", options=opts
-        )
-        V, grad = fun(res.x)
-        # stationarity relative to the terms' own gradients (each ||d sigma|| <= 2): the sum
-        # cancels to zero at the optimum, to round-off of that size at best
-        stat = float(np.abs(grad).max() / max(self._gscale, 1e-300))
-        lam = base + N @ res.x
+            V = self.cost(base, f_hat, self.k, scale)[0] / scale**2
+            return scale * base, "optimal", 0, {"barrier_cost": V, "stationarity": 0.0}
+        y, k_hat, nit = np.zeros(N.shape[1]), self.k, 0
+        for _ in range(_K_STEPS):
+            y, V, stat, res = self._minimise(base, f_hat, k_hat, scale, y)
+            nit += int(res.nit)
+            lam = scale * (base + N @ y)
+            if stat > self.tol or Solution(p, g, lam, "optimal", self.name).check():
+                break
+            # a stationary point outside the feasible set: it lies where v is its quadratic
+            # continuation (a constraint within k of its boundary, or past it), which is
+            # coarser than this problem's feasible set (a cone 1e-3 wide, a torque window
+            # 1e-3 of the load): a finer k changes v only there, so shrink it and go on
+            # from this point (module docstring)
+            k_hat *= _K_SHRINK
         info: dict[str, Any] = {
-            "barrier_cost": V,
+            "barrier_cost": V / scale**2,  # in SI units (cost's docstring)
             "stationarity": stat,
             "f_max": f_max,
-            "k": k,
+            "k": k_hat * scale,
             "optimizer": str(res.message),
         }
         if stat > self.tol:
             info["reason"] = f"barrier not stationary: {stat:.1e} > tol {self.tol:.0e}"
-            return lam, "max_iterations", int(res.nit), info
-        return lam, "optimal", int(res.nit), info
+            return lam, "max_iterations", nit, info
+        return lam, "optimal", nit, info
+
+    def _minimise(
+        self, base: np.ndarray, f_hat: float, k_hat: float, scale: float, y0: np.ndarray
+    ) -> tuple[np.ndarray, float, float, Any]:
+        """(y, V, stationarity, scipy's result): the barrier's minimum over lambda^ = base +
+        N y in units of ``scale`` (:meth:`cost`), from y0."""
+        N = self.N
+
+        def fun(y: np.ndarray) -> tuple[float, np.ndarray]:
+            V, gl, _ = self.cost(base + N @ y, f_hat, k_hat, scale)
+            return V, N.T @ gl
+
+        def hess(y: np.ndarray) -> np.ndarray:
+            return N.T @ self.cost(base + N @ y, f_hat, k_hat, scale)[2] @ N
+
+        # V is convex (v convex increasing, each sigma convex): an exact-Hessian trust region
+        # converges quadratically near the minimum; gtol tiny, stationarity tested below
+        opts = {"gtol": 1e-300, "maxiter": 500}
+        res = minimize(fun, y0, jac=True, hess=hess, method="trust-exact", options=opts)
+        V, grad = fun(res.x)
+        # stationarity relative to the terms' own gradients (each ||d sigma|| <= 2): the sum
+        # cancels to zero at the optimum, to round-off of that size at best (a ratio: the
+        # same in any units)
+        stat = float(np.abs(grad).max() / max(self._gscale, 1e-300))
+        return np.asarray(res.x, dtype=float), float(V), stat, res
 
     def solve(self, wrench: object) -> Solution:
         """As every method; the objective reported is the barrier cost V."""
