@@ -10,3 +10,8 @@ from graspforce.threads import limit_blas_threads
 
 matplotlib.use("Agg")
 limit_blas_threads(1)
+
+
+def pytest_configure(config):
+    # long property and family sweeps; deselect with -m "not slow"
+    config.addinivalue_line("markers", "slow: a long sweep (deselect with -m 'not slow')")

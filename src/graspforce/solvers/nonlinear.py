@@ -102,7 +102,7 @@ _ALGORITHMS = ("interior-point", "slsqp")
 #: the interior-point runs' smoothings (relative to s, tried in turn while the polish cannot
 #: certify) and tolerance: a run only has to find the active set, the polish then solves
 #: the exact problem and the check certifies it
-_IPM_EPS = (1e-3, 1e-4, 1e-5)
+_IPM_EPS = (1e-3, 1e-4, 1e-5, 1e-7)
 _IPM_TOL = 1e-7
 _IPM_MAX_ITER = 200
 
