@@ -181,7 +181,7 @@ def test_ray_lp_finds_a_ray_only_outside():
 
 
 @settings(
-    max_examples=20,
+    max_examples=40,
     deadline=None,  # the first nonlinear solve loads a compiled loop
     suppress_health_check=[HealthCheck.too_slow],
     derandomize=True,

@@ -652,7 +652,13 @@ class NonlinearSolver(MethodSolver):
             else:
                 if apex is not None:
                     return apex
-                break
+                # the step's multipliers are the poor part when the KKT matrix is nearly
+                # singular (cond ~1e12 at an optimum pinned by as many active constraints as
+                # unknowns, just inside a grasp's capacity): take the full primal step with
+                # the least-squares multipliers there, if that lowers the residual
+                t, trial = 1.0, kkt(gm + step[:d], y, True)
+                if isinstance(trial, int) or not np.linalg.norm(trial[0]) < norm:
+                    break
             gm, y = gm + t * step[:d], trial[3]
             r, C, HL = trial[0], trial[1], trial[2]
             norm = float(np.linalg.norm(r))
