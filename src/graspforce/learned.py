@@ -80,6 +80,8 @@ class LearnedSolver:
     hidden : hidden layer sizes of the MLP.
     max_iter, seed : MLPRegressor's training epochs and random state.
 
+    Notes
+    -----
     Attributes after :meth:`fit`: ``n_train`` (certified training loads), ``n_dropped``
     (training loads the exact solver did not certify optimal), ``train_error`` (relative
     RMS of the fitted multipliers), ``train_converged`` (False when the epoch limit ended the

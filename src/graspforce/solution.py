@@ -305,7 +305,7 @@ class Solution:
 
     @property
     def forces(self) -> list[np.ndarray]:
-        """Per-contact forces in contact frames: [l_n, l_t, l_o(, l_m)] [N, (N m)]."""
+        """Per-contact forces in contact frames: [l_n, l_t, l_o(, l_m)], in N (l_m in N m)."""
         return [f.copy() for f in self.problem.split(self.lam)]
 
     @property

@@ -191,6 +191,8 @@ class RealtimeSolver:
     max_iter : Newton iteration limit per load before falling back to ``socp``.
     fallback : fall back to ``socp`` when the fast path fails (else report its status).
 
+    Notes
+    -----
     Infeasible loads are reported only with an exact Farkas certificate (see
     :mod:`graspforce.realtime.kernel`); when the kernel's dual bound shows that every
     feasible answer would need ||W lambda|| > CERTIFY_BOUND times the force scale but no exact
