@@ -2,7 +2,7 @@
 
 * The front page is README.md and the changelog CHANGELOG.md, both from the repository's root:
   they are added as generated pages, with the README's links into `docs/` made relative to
-  the site (`docs/guide/getting-started.md` -> `guide/getting-started.md`), so GitHub and the site show one text.
+  the site (`docs/theory.md` -> `theory.md`), so GitHub and the site show one text.
 * A usage line such as "[--out DIR] [--verify]" in an example's docstring would be a
   Markdown reference link: on gallery pages "] [" outside code is escaped.
 * The gallery (mkdocs-gallery) runs every example in the build process: an example that ends

@@ -94,8 +94,10 @@ def test_relative_links_resolve(page):
     assert not broken, f"{page.relative_to(ROOT)} links to missing files: {broken}"
 
 
-def test_link_checker_sees_a_broken_link(tmp_path):
-    page = ROOT / "docs" / "guide" / "index.md"
-    links = _relative_links("[ok](../theory.md) [no](../nowhere.md) `[code](x.md)` [web](https://x.org)")
+def test_link_checker_sees_a_broken_link():
+    page = ROOT / "docs" / "guide" / "getting-started.md"
+    links = _relative_links(
+        "[ok](../theory.md) [no](../nowhere.md) `[code](x.md)` [web](https://x.org)"
+    )
     assert links == ["../theory.md", "../nowhere.md"]
     assert [_resolves(page, t) for t in links] == [True, False]
