@@ -43,12 +43,13 @@ _REFERENCE_LINK = re.compile(r"\] \[")
 
 
 def _usage_brackets_as_text(markdown: str) -> str:
-    """Escape "] [" outside code in a gallery page, so usage lines stay text, not links."""
+    """Escape "] [" outside code (fenced or indented) in a gallery page, so usage lines stay
+    text, not links."""
     lines, in_fence = [], False
     for line in markdown.split("\n"):
         if line.lstrip().startswith(("```", "~~~")):
             in_fence = not in_fence
-        elif not in_fence and "`" not in line:
+        elif not in_fence and "`" not in line and not line.startswith(("    ", "\t")):
             line = _REFERENCE_LINK.sub(r"] \\[", line)
         lines.append(line)
     return "\n".join(lines)
