@@ -64,11 +64,11 @@ from ..core.conic_form import ConicForm, load_scale
 from ..core.contact import polyhedral_edges, polyhedral_faces
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
-from ..errors import SolverError
+from ..errors import InputError, SolverError
 from .base import MethodSolver, RawResult
 from .registry import register
 
-__all__ = ["LinearSolver", "edge_columns", "face_rows", "map_highs_status"]
+__all__ = ["ALGORITHMS", "LinearSolver", "edge_columns", "face_rows", "map_highs_status"]
 
 _INF = highspy.kHighsInf
 
@@ -151,8 +151,24 @@ def _time_limit(time_limit: object) -> float | None:
     return None if time_limit is None else check_positive("time_limit [s]", time_limit)
 
 
+#: HiGHS algorithms of the linear method: ``"simplex"`` (default; an optimal vertex from the
+#: fixed reference basis) and ``"ipm"`` (interior point without crossover: a point inside the
+#: optimal face, as MATLAB's linprog "interior-point-legacy" the paper used returns).
+ALGORITHMS = ("simplex", "ipm")
+
+
+def _check_algorithm(algorithm: object) -> str:
+    if algorithm not in ALGORITHMS:
+        raise InputError(f"algorithm must be one of {ALGORITHMS}, got {algorithm!r}")
+    return str(algorithm)
+
+
 def _highs_model(
-    A: sparse.csc_matrix, cost: np.ndarray, rows: _Rows, time_limit: float | None
+    A: sparse.csc_matrix,
+    cost: np.ndarray,
+    rows: _Rows,
+    time_limit: float | None,
+    algorithm: str = "simplex",
 ) -> highspy.Highs:
     """The LP min cost^T sigma s.t. rows of A within bounds (set per load), sigma >= 0."""
     m = A.shape[1]
@@ -173,6 +189,10 @@ def _highs_model(
     h.setOptionValue("dual_feasibility_tolerance", 1e-9)
     if time_limit is not None:
         h.setOptionValue("time_limit", time_limit)
+    if algorithm == "ipm":
+        # no crossover: the answer stays inside the optimal face (no vertex is sought)
+        h.setOptionValue("solver", "ipm")
+        h.setOptionValue("run_crossover", "off")
     if h.passModel(lp) == highspy.HighsStatus.kError:
         raise SolverError("HiGHS rejected the linear model")
     return h
@@ -195,15 +215,23 @@ def map_highs_status(status: Any) -> str:
 class LinearSolver(MethodSolver):
     """Eq. 24 with HiGHS; ``segments`` = n_s edges per cone (>= 3 HF, >= 4 SF; default 10).
 
-    ``time_limit`` [s] (default: none) bounds one HiGHS run.
+    ``time_limit`` [s] (default: none) bounds one HiGHS run.  ``algorithm``: ``"simplex"``
+    (default) or ``"ipm"`` (:data:`ALGORITHMS`; interior point without crossover, no warm
+    start: where the optimum is not unique it returns a point inside the optimal face, not
+    a vertex; docs/fidelity.md, "The LP readings").
     """
 
     quadratic = False
 
     def __init__(
-        self, problem: ForceProblem, segments: int = 10, time_limit: float | None = None
+        self,
+        problem: ForceProblem,
+        segments: int = 10,
+        time_limit: float | None = None,
+        algorithm: str = "simplex",
     ) -> None:
-        super().__init__(problem, segments=segments, time_limit=time_limit)
+        super().__init__(problem, segments=segments, time_limit=time_limit, algorithm=algorithm)
+        self.algorithm = _check_algorithm(algorithm)
         self.segments = check_int(
             "segments (edges of each polyhedral friction cone)", segments, 3,
             hint=" (hard) / >= 4 (soft)",
@@ -217,13 +245,14 @@ class LinearSolver(MethodSolver):
         A = sparse.vstack([form.equilibrium @ T, form.limit_A @ T], format="csc")
         self._rows = _Rows(6, form.n_limit_rows)
         cost = np.asarray(T[problem.normal_index].sum(axis=0)).ravel()  # = 1 per edge
-        self._highs = _highs_model(A, cost, self._rows, _time_limit(time_limit))
+        self._highs = _highs_model(A, cost, self._rows, _time_limit(time_limit), self.algorithm)
         self._face_owner = _face_owner(problem, F)
         # transposes used per answer, made once (a scipy .T per solve cost ~0.1 ms each)
         self._edges_T = T.T.tocsr()
         self._rows_T = sparse.vstack([form.equilibrium, form.limit_A], format="csc").T.tocsr()
         self._basis = None  # no warm start while the reference basis is computed
-        self._basis = self._reference_basis()
+        if self.algorithm == "simplex":  # an interior-point run has no basis to start from
+            self._basis = self._reference_basis()
 
     def _reference_basis(self) -> Any:
         """The optimal basis at the reference load (module docstring), or None.
@@ -283,6 +312,7 @@ class LinearSolver(MethodSolver):
         info: dict[str, Any] = {
             "solver_status": h.modelStatusToString(model_status),
             "segments": self.segments,
+            "algorithm": self.algorithm,
             "faces": self.n_faces,
             "edges": self._edges.shape[1],
         }
@@ -316,9 +346,7 @@ class LinearSolver(MethodSolver):
         for sign in (1.0, -1.0):
             mult = self.form.multipliers(sign * ray, 1.0)
             z = self._stationary_z(mult)
-            cert = Certificate.from_ray(
-                self.problem, g, cone_duals=self._into_dual_cone(z), **mult
-            )
+            cert = Certificate.from_ray(self.problem, g, cone_duals=self._into_dual_cone(z), **mult)
             if best is None or cert.dual_residual < best.dual_residual:
                 best = cert
         return best
