@@ -113,17 +113,47 @@ def test_soft_optimum_never_above_hard_at_same_load():
     assert paper_norm2(5, "nonlinear") == pytest.approx(1.726, abs=1e-3)
 
 
-def test_other_grasps_have_one_layout_and_bad_geometry_is_an_input_error():
-    a = S.paper_grasp("tripod", geometry="paper")
-    b = S.paper_grasp("tripod", geometry="opposed")
+def test_cylinder_has_one_layout_and_bad_geometry_is_an_input_error():
+    a = S.paper_grasp("cylinder", geometry="paper")
+    b = S.paper_grasp("cylinder", geometry="opposed")
     assert np.allclose(a.q, b.q)
     with pytest.raises(InputError, match="geometry"):
         S.paper_grasp("tip", geometry="skewed")
     with pytest.raises(InputError, match="geometry"):
-        S.representative_load("tip", geometry=None)
+        S.representative_load("tip", geometry="tilted")
     w = S.representative_load("cylinder")
     weight = S.loads("cylinder", 1, f_max=0.0)[0]
     assert np.allclose(w[:3], weight[:3] + S.LOAD_RANGE["cylinder"] / 2 * S.directions()[0])
+
+
+def test_paper_tripod_is_coplanar_with_t_along_the_axis():
+    """Table 9's t column (<= 0.29 %): the pads in one plane across the cylinder's axis, t
+    along it. Then null(G) has no t component (the three out-of-plane rows fix the three
+    l_t alone), so every method gives the same l_t; the earlier layout (3 mm of height
+    spread, the thumb's t 37 deg off the axis) moves them by percent."""
+    assert S.paper_grasp("tripod").geometry == S.DEFAULT_GEOMETRY["tripod"] == "opposed"
+    sc = S.paper_grasp("tripod", geometry="paper")
+    axis = sc.object.rotation[:, 2]
+    heights = [(c.position - sc.object.com) @ axis for c in sc.contacts]
+    assert np.ptp(heights) < 1e-5  # [m]
+    for c, a in zip(sc.contacts, S.TRIPOD_ANGLES):
+        assert abs(c.frame[:, 1] @ axis) == pytest.approx(1.0, abs=1e-6)
+        radial = (c.position - sc.object.com) - ((c.position - sc.object.com) @ axis) * axis
+        assert np.degrees(np.arctan2(radial[1], radial[0])) == pytest.approx(a, abs=0.05)
+    assert sc.hand.within_limits(sc.q) and sc.ik.penetration <= 1e-3
+    N = sc.problem.null_space
+    t_rows = sc.problem.normal_index + 1
+    assert np.abs(N[t_rows]).max() < 1e-3  # (unit basis; the IK's residual)
+    w = sc.weight.copy()
+    w[:3] += 10.0 * S.directions()[6]
+    exact = np.array(gf.solve(sc.problem, w, method="nonlinear").forces)
+    lp = np.array(gf.solve(sc.problem, w, method="linear", segments=4).forces)
+    assert np.abs(lp[:, 1] - exact[:, 1]).max() < 1e-2 * np.abs(exact[:, 1]).max()
+    assert np.abs(lp[:, [0, 2]] - exact[:, [0, 2]]).max() > 0.1  # the LP moves n and o
+    old = S.paper_grasp("tripod", geometry="opposed")
+    old_heights = [(c.position - old.object.com) @ axis for c in old.contacts]
+    assert np.ptp(old_heights) > 1e-3
+    assert np.abs(old.problem.null_space[t_rows]).max() > 0.02
 
 
 def test_tip_sweep_infeasible_counts_per_layout():

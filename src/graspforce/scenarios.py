@@ -20,6 +20,10 @@ about a millimetre):
   up from a table).
 * ``"tripod"``: cylinder r = 0.021 m, length 0.028 m, 1 kg, μ = 2, axis along the palm
   normal, thumb, index and middle pads on its side (picking up a lid). Default gravity: +z.
+  ``geometry="opposed"`` (the default for the tripod, :data:`DEFAULT_GEOMETRY`): our own
+  layout, the pads where the IK let them slide (heights -0.35 / 0.78 / 2.7 mm), t along each
+  bone. ``geometry="paper"``: the three pads in one plane across the axis at
+  :data:`TRIPOD_ANGLES`, t along the axis: Table 9's t column (docs/fidelity.md).
 * ``"cylinder"``: cylinder r = 0.036 m, length 0.126 m, 10 kg, μ = 1, axis across the palm
   (along y), resting on the palm 20 mm distal of its centre; 15 contacts numbered as the
   paper's Table 6: 1–2 thumb proximal, distal; 3–5 index proximal, middle, distal; 6–8
@@ -79,10 +83,12 @@ from graspforce.objects import Box, Cylinder, Shape
 __all__ = [
     "CONTACT_RADIUS",
     "CYLINDER_NOTE",
+    "DEFAULT_GEOMETRY",
     "GEOMETRIES",
     "GRASPS",
     "LOAD_RANGE",
     "TIP_PAD_OFFSET",
+    "TRIPOD_ANGLES",
     "Scenario",
     "UnknownGraspError",
     "describe",
@@ -98,12 +104,21 @@ __all__ = [
 ]
 
 GRASPS = PAPER_GRASPS
-#: Contact layouts of :func:`paper_grasp` (docs/fidelity.md).
+#: Contact layouts of :func:`paper_grasp` (docs/fidelity.md): "paper" is inferred from the
+#: paper's tables, "opposed" is our own earlier choice (the cylinder has one layout).
 GEOMETRIES = ("paper", "opposed")
+#: The layout ``geometry=None`` selects per grasp.  The tripod keeps our own layout by default:
+#: the inferred one meets Table 9's t column but not its n and o columns (docs/fidelity.md),
+#: and the committed study was run on ours.
+DEFAULT_GEOMETRY = {"tip": "paper", "tripod": "opposed", "cylinder": "paper"}
 #: [m] tip grasp, "paper" layout: the thumb pad sits this far from the point opposite the
 #: index pad, along the face (squeeze line tilted atan(4.8/21) = 12.9 deg from the normals).
 #: Fitted to Table 4's 30 cells at the load of :func:`representative_load` (docs/fidelity.md).
 TIP_PAD_OFFSET = 4.80e-3
+#: [deg] tripod, "paper" layout: the pads' angles around the cylinder's axis (thumb, index,
+#: middle; 0 along palm +x, i.e. toward the fingers, positive toward +y), all three at the
+#: cylinder's mid-height, t along the axis (docs/fidelity.md, "Tripod (Table 9)").
+TRIPOD_ANGLES = (-132.7, -31.6, 28.0)
 CONTACT_RADIUS = 0.005  # [m] fingerpad contact radius (see module docstring)
 _DEG = np.pi / 180.0
 _CLEARANCE = 5e-4  # [m] bone penetration the tip-pinch search tolerates (as solve_ik's)
@@ -311,6 +326,14 @@ def _tripod(hand: HumanHand, geometry: str):
         ring=[5, 0, 55, 65, 30],
         little=[10, 0, 65, 70, 30],
     )
+    if geometry == "paper":
+        # one plane across the axis: every pad at the same height (u = 0) and the angles
+        # TRIPOD_ANGLES fixed; docs/fidelity.md, "Tripod (Table 9)"
+        targets = [
+            ContactTarget(d, "distal", "side", 0.0, r * a * _DEG, free_surface=False)
+            for d, a in zip(("thumb", "index", "middle"), TRIPOD_ANGLES)
+        ]
+        return cyl, targets, q0, 2.0
     targets = [
         ContactTarget("thumb", "distal", "side", 0.0, r * -160 * _DEG, pull=20.0),
         ContactTarget("index", "distal", "side", 0.0, r * -40 * _DEG, pull=20.0),
@@ -355,8 +378,8 @@ _BUILDERS = {"tip": _tip, "tripod": _tripod, "cylinder": _cylinder}
 
 
 def _layout(name: str, geometry: str) -> str:
-    """The cache key of a grasp's layout: only the tip has two."""
-    return geometry if name == "tip" else "paper"
+    """The cache key of a grasp's layout: tip and tripod have two, the cylinder one."""
+    return geometry if name in ("tip", "tripod") else "paper"
 
 
 @functools.lru_cache(maxsize=16)
@@ -370,17 +393,25 @@ def _geometry(name: str, length: float, breadth: float, geometry: str = "paper")
     return hand, obj, ik, mu
 
 
-def _check_geometry(geometry) -> str:
+def _check_geometry(geometry, name: str = "tip") -> str:
+    """A layout name; ``None`` is the grasp's :data:`DEFAULT_GEOMETRY`."""
+    if geometry is None:
+        return DEFAULT_GEOMETRY[name]
     if geometry not in GEOMETRIES:
         raise InputError(f"geometry must be one of {GEOMETRIES}, got {geometry!r}")
     return geometry
 
 
 def _tangents(name, geometry, hand, obj, ik) -> list[np.ndarray]:
-    """Each contact's t axis: along its bone (module docstring), except the paper tip's,
-    whose t axes are both the cube edge e2 (inferred from Table 4's LP rows)."""
+    """Each contact's t axis: along its bone (module docstring), except in the "paper"
+    layouts: the tip's are both the cube edge e2 (inferred from Table 4's LP rows), the
+    tripod's the cylinder's axis, signed like the bone (Table 9's t column)."""
     if name == "tip" and geometry == "paper":
         return [obj.rotation[:, 1].copy() for _ in ik.contacts]
+    if name == "tripod" and geometry == "paper":
+        axis = obj.rotation[:, 2]
+        bones = [bone_tangent(hand, ik.q, cp) for cp in ik.contacts]
+        return [axis * (1.0 if b @ axis >= 0 else -1.0) for b in bones]
     return [bone_tangent(hand, ik.q, cp) for cp in ik.contacts]
 
 
@@ -389,7 +420,7 @@ def paper_grasp(
     model: str = "hard",
     gravity=None,
     hand: HumanHand | None = None,
-    geometry: str = "paper",
+    geometry: str | None = None,
 ):
     """One of the paper's grasps as a :class:`Scenario`.
 
@@ -399,17 +430,20 @@ def paper_grasp(
         gravity: (3,) direction of gravity in the palm frame; default per grasp
             (:data:`DEFAULT_GRAVITY`).
         hand: another :class:`HumanHand` size (default: the paper's 0.189 × 0.084 m hand).
-        geometry: ``"paper"`` (default): the contact layout inferred from the paper's tables
-            (tip: pads :data:`TIP_PAD_OFFSET` apart along the face, t axes parallel; see
-            docs/fidelity.md); ``"opposed"``: the tip pads exactly opposite, t along each
-            bone. Tripod and cylinder: the tables allow no inference, both give one layout.
+        geometry: ``"paper"``: the contact layout inferred from the paper's tables (tip:
+            pads :data:`TIP_PAD_OFFSET` apart along the face, t axes parallel; tripod: the
+            pads in one plane across the axis at :data:`TRIPOD_ANGLES`, t along the axis;
+            see docs/fidelity.md); ``"opposed"``: our own layout (tip: pads exactly
+            opposite, t along each bone; tripod: pads where the IK let them slide, t along
+            each bone). ``None`` (default): :data:`DEFAULT_GEOMETRY` (tip "paper", tripod
+            "opposed"). The cylinder has one layout.
 
     Raises:
         UnknownGraspError: an unknown name.
         InputError: a bad model, gravity direction or geometry.
     """
     _check_name(name)
-    geometry = _check_geometry(geometry)
+    geometry = _check_geometry(geometry, name)
     if model not in ("hard", "soft"):
         raise InputError(f"contact model must be 'hard' or 'soft', got {model!r}")
     if hand is None:
@@ -506,7 +540,7 @@ TABLE5_NONLINEAR = ((0.841, -0.234, 0.047, 0.00099), (0.841, -0.251, -0.438, -0.
 
 
 def representative_load(
-    name: str, model: str = "hard", geometry: str = "paper", gravity=None
+    name: str, model: str = "hard", geometry: str | None = "paper", gravity=None
 ) -> np.ndarray:
     """The load (6,) [N, N·m] of the paper's representative rows (Tables 4-7).
 
@@ -538,7 +572,7 @@ def infeasible_loads(
     n: int = 100,
     gravity=None,
     method: str = "socp",
-    geometry: str = "paper",
+    geometry: str | None = None,
 ) -> np.ndarray:
     """Boolean mask (18 n,) of the sweep's loads that ``graspforce.solve`` cannot hold."""
     from graspforce.solvers import solve
@@ -549,7 +583,7 @@ def infeasible_loads(
 
 
 def max_mass(
-    name: str, model: str = "hard", gravity=None, hi: float = 200.0, geometry: str = "paper"
+    name: str, model: str = "hard", gravity=None, hi: float = 200.0, geometry: str | None = None
 ) -> float:
     """Largest object mass [kg] whose weight alone is feasible (bisection on the mass)."""
     from graspforce.solvers import solve
@@ -575,8 +609,7 @@ def describe(sc: Scenario) -> str:
     kind = type(o).__name__
     lines = [
         f"{sc.name} grasp ({sc.model} contacts, {sc.geometry} layout): {kind}, mass "
-        f"{o.mass} kg, mu {sc.mu}"
-        + (f", mu_t {sc.torsion * 1e3:.2f} mm" if sc.torsion else ""),
+        f"{o.mass} kg, mu {sc.mu}" + (f", mu_t {sc.torsion * 1e3:.2f} mm" if sc.torsion else ""),
         f"  object centre {np.round(o.com, 4)} m, gravity direction {np.round(sc.gravity, 3)}",
         f"  IK residual: {sc.ik.position_error * 1e3:.2e} mm, "
         f"{np.degrees(sc.ik.angle_error):.2e} deg",
