@@ -7,12 +7,11 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import graspforce as gf
+from _extras import given, settings, st  # hypothesis's, or stand-ins that skip
 from _random_grasps import random_grasp
-from graspforce.core.contact import cone_margin, lmi_block, polyhedral_faces
+from graspforce.core.contact import lmi_block, polyhedral_faces
 from graspforce.errors import InputError
 from graspforce.solvers.compare import compare
 
@@ -24,6 +23,7 @@ def _gravity(n: int) -> np.ndarray:
     return np.array([0.0, 0.0, -10.0, 0.01, 0.02, 0.0])
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("method", ["nonlinear", "lmi"])
 @pytest.mark.parametrize(("n", "model", "seed"), CASES)
 def test_quadratic_methods_reach_socp(method, n, model, seed):
@@ -47,6 +47,7 @@ def test_random_limits_bind():
         assert gap[rg.limited_joints].min() <= 1e-6 * max(1.0, np.abs(tau).max())
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize("model", ["hard", "soft"])
 @pytest.mark.parametrize("seed", range(4))
 def test_nonlinear_with_released_contacts(model, seed):
@@ -63,6 +64,7 @@ def test_nonlinear_with_released_contacts(model, seed):
         assert released >= 1  # these seeds release 1-5 contacts at the optimum
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_nonlinear_reports_solver_status_and_iterations():
     rg = random_grasp(0, 3, "hard", binding=True)
     sol = gf.solve(rg.problem, rg.wrench, method="nonlinear")
@@ -75,6 +77,7 @@ def test_nonlinear_reports_solver_status_and_iterations():
     assert raw.status in ("optimal", "numerical_error", "max_iterations")
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_nonlinear_iteration_limit_is_reported():
     rg = random_grasp(1, 15, "soft", binding=True)
     sol = gf.solve(rg.problem, rg.wrench, method="nonlinear", max_iter=2, polish=False, restarts=0)
@@ -148,6 +151,7 @@ def _exact_min_normal_sum(p: gf.ForceProblem, g: np.ndarray) -> float:
     return float(prob.value)
 
 
+@pytest.mark.cvxpy
 @pytest.mark.parametrize(("n", "seed"), [(2, 0), (3, 1), (3, 2), (15, 0), (15, 1)])
 def test_linear_excess_never_grows_along_nested_segments(n, seed):
     rg = random_grasp(seed, n, "hard", binding=bool(seed % 2))
@@ -204,6 +208,7 @@ ALL = [
 ]
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize(("method", "opts"), ALL)
 def test_moment_about_contact_line_is_infeasible(method, opts):
     c1 = gf.Contact([0, -0.02, 0], [0, 1, 0], 1.0)
@@ -213,6 +218,7 @@ def test_moment_about_contact_line_is_infeasible(method, opts):
     assert not np.any(np.isfinite(sol.lam))
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 @pytest.mark.parametrize(("method", "opts"), ALL)
 @pytest.mark.parametrize("model", ["hard", "soft"])
 def test_load_too_big_for_torque_limits_is_infeasible(method, opts, model):
@@ -240,7 +246,7 @@ finite = st.floats(-10.0, 10.0, allow_nan=False)
 def test_lmi_block_psd_iff_inside_exact_cone(force, mu, torsion, soft):
     f = np.array(force if soft else force[:3])
     tors = torsion if soft else None
-    margin = cone_margin(f, mu, tors)
+    margin = gf.core.contact.cone_margin(f, mu, tors)
     eig = np.linalg.eigvalsh(lmi_block(f, mu, tors))
     # the smallest eigenvalue is the (scaled) margin: mu * margin_HF-in-l_n units for HF
     band = 1e-9 * max(1.0, np.abs(f).max() * max(mu, 1.0 / torsion if soft else 1.0))
@@ -252,6 +258,7 @@ def test_lmi_block_psd_iff_inside_exact_cone(force, mu, torsion, soft):
 
 
 # --------------------------------------------------------------------------- compare
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_compare_table():
     rg = random_grasp(1, 3, "soft", binding=True)
     table = compare(rg.problem, rg.wrench, segments=(4, 10))
