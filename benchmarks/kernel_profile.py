@@ -56,7 +56,7 @@ PHASES = {
 CHORDS, FREE = 22, 20
 N_INFO = 32
 
-_INTRINSIC = '''
+_INTRINSIC = """
 from numba.extending import intrinsic as _intrinsic
 from numba.core import types as _types, cgutils as _cgutils
 from llvmlite import ir as _ir
@@ -70,7 +70,7 @@ def _tsc(typingctx):
         return builder.call(fn, [])
 
     return _types.uint64(), codegen
-'''
+"""
 
 #: (anchor, replacement): the Newton loop's phases, then the per-load solve's
 ANCHORS = [
@@ -151,7 +151,10 @@ def instrumented_source(source: str) -> str:
                 "(expected once): update benchmarks/kernel_profile.py ANCHORS"
             )
         source = source.replace(anchor, replacement)
-    source = source.replace("from .cones import", "from graspforce.realtime.cones import")
+    # the copy is a module of its own: its relative imports become absolute
+    source = source.replace("from ..", "from graspforce.").replace(
+        "from .", "from graspforce.realtime."
+    )
     source = source.replace("from numba import njit\n", "from numba import njit\n" + _INTRINSIC)
     return source.replace("cache=True", "cache=False")
 
