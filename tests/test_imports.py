@@ -132,3 +132,24 @@ def test_core_imports_only_the_core_and_the_errors():
             allowed = ("graspforce.core", "graspforce.errors")
             outside = {t for t in targets if not t.startswith(allowed)}
             assert not outside, f"{name} imports {outside}"
+
+
+def test_all_and_dir_list_the_lazily_imported_names():
+    """``dir(graspforce)`` and ``__all__`` show the names loaded on first access, and
+    listing them imports nothing (a fresh interpreter: numba and scipy.optimize stay out)."""
+    import subprocess
+    import sys
+
+    lazy = set(graspforce._LAZY_MODULES) | set(graspforce._LAZY_NAMES)
+    assert lazy <= set(graspforce.__all__)
+    code = (
+        "import sys, graspforce as gf; d = dir(gf); "
+        "print(sorted(set(gf.__all__) - set(d)), 'numba' in sys.modules, "
+        "'graspforce.analysis' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["[]", "False", "False"], out.stdout + out.stderr
+    for name in ("analysis", "mujoco", "RealtimeSolver", "solve_many", "scenarios", "Status"):
+        assert name in dir(graspforce)
+    for name in graspforce.__all__:  # every listed name resolves
+        assert getattr(graspforce, name) is not None, name

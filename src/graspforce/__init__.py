@@ -13,49 +13,80 @@ from __future__ import annotations
 from . import errors
 from .core.actuation import Actuation
 from .core.contact import Contact
+from .core.contact_model import ContactModel
 from .core.grasp import Grasp
 from .core.problem import ForceProblem
 from .core.solution import Certificate, Solution
+from .core.status import Status
 from .errors import GraspForceError
 from .solvers import get_solver, methods, solve
 
 __version__ = "0.1.0"
 
-__all__ = [  # the lazily imported names (see __getattr__) included
+#: subpackages imported on first access (scenarios pull in the hand model, analysis scipy's
+#: optimisers, mujoco nothing until a function needs MuJoCo)
+_LAZY_MODULES = (
+    "analysis",
+    "io",
+    "manipulation",
+    "mujoco",
+    "report",
+    "robustness",
+    "scenarios",
+    "study",
+    "viz",
+)
+#: names imported on first access -> their module (realtime pulls in numba)
+_LAZY_NAMES = {
+    "LearnedSolver": "solvers.learned",
+    "RealtimeSolver": "realtime",
+    "solve_many": "realtime",
+    "track": "realtime",
+    "verify": "mujoco.physics",  # the MuJoCo physics check; imports mujoco only when called
+}
+
+__all__ = [  # the lazily imported names included (test_imports checks the two lists agree)
     "Actuation",
     "Certificate",
     "Contact",
+    "ContactModel",
     "ForceProblem",
     "Grasp",
     "GraspForceError",
     "LearnedSolver",
     "RealtimeSolver",
     "Solution",
+    "Status",
     "__version__",
+    "analysis",
     "errors",
     "get_solver",
+    "io",
     "manipulation",
     "methods",
+    "mujoco",
+    "report",
+    "robustness",
     "scenarios",
     "solve",
     "solve_many",
+    "study",
     "track",
     "verify",
+    "viz",
 ]
 
 
-_LAZY_MODULES = ("scenarios", "robustness", "study", "report", "viz", "analysis", "manipulation")
-
-
-def __getattr__(name: str):  # lazy: scenarios pull in the hand model, realtime pulls numba
+def __getattr__(name: str):
     import importlib
 
     if name in _LAZY_MODULES:
         return importlib.import_module(f"{__name__}.{name}")
-    if name in ("RealtimeSolver", "solve_many", "track"):
-        return getattr(importlib.import_module(f"{__name__}.realtime"), name)
-    if name == "verify":  # MuJoCo physics check; imports mujoco only when called
-        return importlib.import_module(f"{__name__}.mujoco.physics").verify
-    if name == "LearnedSolver":
-        return importlib.import_module(f"{__name__}.solvers.learned").LearnedSolver
+    if name in _LAZY_NAMES:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY_NAMES[name]}"), name)
     raise AttributeError(f"module 'graspforce' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    """The module's names with the lazily imported ones (before their first access)."""
+    return sorted(set(globals()) | set(__all__))
