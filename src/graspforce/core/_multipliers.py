@@ -48,6 +48,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .tolerances import RANK_RTOL
+
 if TYPE_CHECKING:
     from .problem import ForceProblem
 
@@ -169,7 +171,7 @@ def _equilibrium_basis(p: ForceProblem) -> tuple[np.ndarray, np.ndarray]:
     hard contacts) has no column at all (as G^T's rounding noise, scaled up, it was fitted:
     y = 1e17)."""
     U, sv, Wt = np.linalg.svd(p.G, full_matrices=False)
-    r = sv > 1e-10 * sv.max(initial=0.0)
+    r = sv > RANK_RTOL * sv.max(initial=0.0)
     return U[:, r] / sv[r], Wt[r].T
 
 

@@ -25,6 +25,7 @@ from ..errors import InputError
 from .checks import check_coordinates
 from .contact import Contact
 from .contact_model import block_offsets
+from .tolerances import RANK_RTOL
 
 __all__ = [
     "Grasp",
@@ -48,7 +49,7 @@ def _thin_svd(G: np.ndarray, rtol: float) -> tuple[np.ndarray, np.ndarray, np.nd
     return u, s, vt, rank
 
 
-def pseudo_inverse(grasp_matrix: np.ndarray, rtol: float = 1e-9) -> tuple[np.ndarray, int]:
+def pseudo_inverse(grasp_matrix: np.ndarray, rtol: float = RANK_RTOL) -> tuple[np.ndarray, int]:
     """(G^+ (m, 6), rank) from a thin SVD of G (6, m): memory linear in m.
 
     Singular values below ``rtol`` times the largest count as zero, so a rank-deficient G
@@ -58,7 +59,7 @@ def pseudo_inverse(grasp_matrix: np.ndarray, rtol: float = 1e-9) -> tuple[np.nda
     return (vt[:rank].T / s[:rank]) @ u[:, :rank].T, rank
 
 
-def null_space_basis(grasp_matrix: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+def null_space_basis(grasp_matrix: np.ndarray, rtol: float = RANK_RTOL) -> np.ndarray:
     """Orthonormal basis N (m, m - rank) of null(G), without any m x m intermediate.
 
     With V_r (m, r) the right singular vectors of the nonzero singular values, the columns
@@ -86,7 +87,9 @@ def left_singular_vectors(grasp_matrix: np.ndarray) -> np.ndarray:
     return u
 
 
-def decompose(grasp_matrix: np.ndarray, rtol: float = 1e-9) -> tuple[np.ndarray, np.ndarray, int]:
+def decompose(
+    grasp_matrix: np.ndarray, rtol: float = RANK_RTOL
+) -> tuple[np.ndarray, np.ndarray, int]:
     """(G^+, N(G), rank): :func:`pseudo_inverse` and :func:`null_space_basis` together.
 
     N(G) has m (m - rank) entries; callers that need only G^+ should use

@@ -14,10 +14,10 @@ exactly on the equilibrium plane is  P = W^-1 E^T S  (G P = I at rank 6; the SVD
 P = W^-1 V_r S_r^-1 U_r^T is the identity on range(G) at lower rank).  Cost O(36 m)
 against ~20 us for numba's SVD of a 6 x m matrix.  The first pass also bounds the condition
 number: trace(M) ||L^-1||_F^2 lies in [cond^2, 36 cond^2], so when it exceeds 1e12 (cond(Gs)
-may exceed 1e6) or m < 6 or a Cholesky pivot fails, the member takes the SVD (rank cut 1e-10
-relative, as RealtimeSolver) instead: rank-deficient grasps (two hard contacts) and
+may exceed 1e6) or m < 6 or a Cholesky pivot fails, the member takes the SVD (rank cut
+RANK_RTOL = 1e-9 relative, as RealtimeSolver) instead: rank-deficient grasps (two hard contacts) and
 ill-conditioned ones get the SVD's answer, every other grasp rank 6 (which the SVD would
-also give, its cut being 1e-10).
+also give, its cut being 1e-9).
 
 Buffers.  One set of cf/wf/wi/ci buffers per chunk of members (sized for the largest member
 of the batch), reused: every cf section and the ci header are rewritten per member, wf and
@@ -36,6 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..core.tolerances import RANK_RTOL
 from . import kernel as K
 
 __all__ = ["CD", "FILLED", "MF", "MI", "SETUP_FAILED", "solve_chunk"]
@@ -63,8 +64,8 @@ GRASP, PROBLEM = 0, 1
 SETUP_FAILED = -1
 #: trace(M) ||L^-1||_F^2 above this: cond(Gs) may exceed 1e6, use the SVD
 _COND2_MAX = 1e12
-#: the SVD's rank cut relative to the largest singular value, as RealtimeSolver
-_RANK_TOL = 1e-10
+#: the SVD's rank cut relative to the largest singular value (core.tolerances), as RealtimeSolver
+_RANK_TOL = RANK_RTOL
 #: flat scratch per chunk: G, Gs, E (6 m each), 1/W (m), then six 6 x 6 blocks (four for
 #: the Cholesky-QR, S, Up)
 _SMALL = 6 * 36

@@ -25,6 +25,7 @@ from ..core.conic_form import ConicForm
 from ..core.problem import ForceProblem
 from ..core.solution import TOLERANCES, Solution
 from ..core.status import KERNEL_STATUS, STATUS_CODE, Status
+from ..core.tolerances import RANK_RTOL
 from ..errors import DimensionError, InputError
 from . import kernel as K
 from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
@@ -235,7 +236,7 @@ class RealtimeSolver:
         winv = 1.0 / p.weights
         Gs = G * winv  # G W^-1: the grasp matrix in scaled variables x = W lambda
         u, s, vt = np.linalg.svd(Gs)
-        r = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
+        r = int(np.sum(s > RANK_RTOL * max(s[0], 1e-300)))
         S = (u[:, :r] / s[:r]).T  # beta = -S g
         Up = u[:, r:].T
         T = _torque_rows(form, winv)

@@ -58,6 +58,7 @@ from scipy.integrate import solve_ivp
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
 from ..core.status import Status
+from ..core.tolerances import RANK_RTOL
 from ..errors import InputError
 from .base import MethodSolver, RawResult
 from .registry import register
@@ -86,7 +87,7 @@ def dual_rows(problem: ForceProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray
     p = problem
     winv = 1.0 / p.weights
     u, s, vt = np.linalg.svd(p.G * winv)
-    r = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
+    r = int(np.sum(s > RANK_RTOL * max(s[0], 1e-300)))
     rows, rhs = [vt[:r]], []
     if p.jacobian is not None:
         Js = p.jacobian * winv[:, None]
