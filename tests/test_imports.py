@@ -125,7 +125,7 @@ def test_core_imports_no_solver():
 
 
 def test_core_imports_only_the_core_and_the_errors():
-    """The core knows nothing of hands, scenarios, files or plots (DESIGN: layers)."""
+    """The core knows nothing of hands, scenarios, files or plots (layers: errors -> core)."""
     g = _graph()
     for name, targets in g.items():
         if name.startswith("graspforce.core"):

@@ -8,7 +8,7 @@ import pytest
 import graspforce as gf
 from _rt_grasps import random_loads, rt_problem
 from graspforce.errors import DimensionError, InputError
-from graspforce.realtime import RealtimeSolver, carried_object_loads, track
+from graspforce.realtime import RealtimeSolver, track
 
 # the real-time kernels compile once per session, before these tests (tests/conftest.py)
 pytestmark = pytest.mark.usefixtures("compiled_realtime")
@@ -22,6 +22,14 @@ def _loads(problem, n, seed):
     if problem.rank < 6:  # keep rank-deficient grasps' loads in range(G) (tested separately)
         gs = (problem.G @ (problem.pinv @ gs.T)).T
     return gs
+
+
+def _carried_loads(mass, acc, gravity=(0.0, 0.0, -9.81)):
+    """(T, 6) loads on an object of ``mass`` [kg] whose COM accelerates by ``acc`` (T, 3):
+    f = m (g - a), no moment (the translation-only part of gf.manipulation.loads)."""
+    out = np.zeros((len(acc), 6))
+    out[:, :3] = mass * (np.asarray(gravity) - acc)
+    return out
 
 
 def _rel(a, b):
@@ -139,7 +147,7 @@ def test_trajectory_crosses_into_infeasible_and_back():
     t = np.linspace(0.0, 1.0, T)
     acc = np.zeros((T, 3))
     acc[:, 2] = 400.0 * np.sin(np.pi * t) ** 2  # [m/s^2] peak far beyond the torque limits
-    loads = carried_object_loads(0.5, acc)
+    loads = _carried_loads(0.5, acc)
     res = track(problem, loads)
     socp = gf.get_solver(problem, "socp")
     statuses = [socp.solve(g).status for g in loads]
@@ -211,7 +219,7 @@ def test_smoothness_trades_optimality_for_continuity():
     T = 200
     rng = np.random.default_rng(42)
     acc = np.cumsum(rng.normal(scale=2.0, size=(T, 3)), axis=0)
-    loads = carried_object_loads(0.3, acc)
+    loads = _carried_loads(0.3, acc)
     plain = track(problem, loads)
     smooth = track(problem, loads, smoothness=5.0)
     assert plain.found.all() and smooth.found.all()
@@ -224,17 +232,6 @@ def test_smoothness_trades_optimality_for_continuity():
     socp = gf.get_solver(problem, "socp")
     for k in (0, T // 2, T - 1):
         assert _rel(plain.objective[k], socp.solve(loads[k]).objective) <= 1e-6
-
-
-def test_carried_object_loads():
-    acc = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 2.0]])
-    w = carried_object_loads(2.0, acc, gravity=(0, 0, -9.81))
-    assert np.allclose(w[0], [0, 0, -19.62, 0, 0, 0])
-    assert np.allclose(w[1], [-2.0, 0, -23.62, 0, 0, 0])
-    with pytest.raises(InputError):
-        carried_object_loads(-1.0, acc)
-    with pytest.raises(DimensionError):
-        carried_object_loads(1.0, np.zeros((3, 2)))
 
 
 # ------------------------------------------------------------------------ bad input

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import gc
 import threading
-import warnings
 
 import numpy as np
 import pytest
@@ -93,12 +92,11 @@ def test_unknown_method_and_bad_options():
         gf.solve(_grasp(), G_LOAD, method="socp", max_iter=[1])
 
 
-def test_verify_is_a_deprecated_alias_of_check():
+def test_solution_has_check_and_no_verify_alias():
+    """``Solution.check`` is the constraint check; ``verify`` is only ``gf.verify`` (MuJoCo)."""
     sol = gf.solve(_grasp(), G_LOAD)
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
-        assert sol.verify() is sol.check() is True
-    assert any(issubclass(x.category, DeprecationWarning) for x in w)
+    assert sol.check() is True
+    assert not hasattr(sol, "verify")
 
 
 def test_missing_extra_error_names_the_extra():

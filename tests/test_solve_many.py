@@ -52,7 +52,7 @@ def test_batch_equals_socp_per_grasp(models):
     _agree(grasps, res, gs)
     sols = res.solutions()
     assert [s.status for s in sols] == list(res.status)
-    assert all(s.check() if hasattr(s, "check") else s.verify() for s in sols if s.found)
+    assert all(s.check() for s in sols if s.found)
     optimal = [s for s in sols if s.found][:8]
     assert optimal and all(s.certificate is not None and s.certificate.holds for s in optimal)
     infeasible = [s for s in sols if s.status == "infeasible"][:8]

@@ -1,6 +1,6 @@
 """The force problem (what every solver solves); its answer is in :mod:`graspforce.core.solution`.
 
-Problem (paper eq. 9, with DESIGN.md's margins):
+Problem (paper eq. 9, with the friction safety factor eta and the normal force limits):
 
     minimise    ||W lambda||^2                      (W = 1, or torsion_weight on l_m)
     subject to  G lambda = -g                       equilibrium (eq. 1)      [N, N m]

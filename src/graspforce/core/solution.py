@@ -39,7 +39,6 @@ The arithmetic (violations, dual cones, gap, sets, multiplier recovery) is in
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -390,12 +389,3 @@ class Solution:
             and relative(v["normal"], s) <= TOLERANCES["cone"]
             and torque_ok
         )
-
-    def verify(self) -> bool:
-        """Deprecated alias of :meth:`check` (``gf.verify`` now means the physics check)."""
-        warnings.warn(
-            "Solution.verify() is deprecated; use Solution.check()",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return self.check()

@@ -3,7 +3,7 @@
 - :class:`RealtimeSolver` (``gf.RealtimeSolver``): set up once per grasp, then ``solve``,
   ``solve_batch`` or the allocation-free ``solve_into``.
 - :func:`track` (``gf.track``): a load trajectory (T, 6) -> forces, joint torques, latencies,
-  optionally smoothed; :func:`carried_object_loads` builds m (g - a(t)) loads.
+  optionally smoothed (:func:`graspforce.manipulation.loads` builds the loads of a motion).
 - :func:`solve_many` (``gf.solve_many``): many different grasps at once, compiled, parallel.
 """
 
@@ -24,13 +24,12 @@ _depends_on(
 
 from .batch import BatchResult, solve_many  # noqa: E402
 from .solver import RealtimeSolver  # noqa: E402
-from .track import TrackResult, carried_object_loads, track  # noqa: E402
+from .track import TrackResult, track  # noqa: E402
 
 __all__ = [
     "BatchResult",
     "RealtimeSolver",
     "TrackResult",
-    "carried_object_loads",
     "solve_many",
     "track",
 ]

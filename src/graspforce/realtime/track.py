@@ -19,13 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.checks import check_matrix, check_positive, check_vector
+from ..core.checks import check_matrix
 from ..core.problem import ForceProblem
 from ..core.status import KERNEL_STATUS, KernelCode, Status
-from ..errors import DimensionError, InputError
+from ..errors import InputError
 from .solver import RealtimeSolver
 
-__all__ = ["TrackResult", "carried_object_loads", "track"]
+__all__ = ["TrackResult", "track"]
 
 _OPTIMAL = KernelCode.OPTIMAL.value  # a plain int for the per-step test
 
@@ -52,36 +52,6 @@ class TrackResult:
     def found(self) -> np.ndarray:
         """(T,) True where the step is optimal."""
         return self.status == Status.OPTIMAL
-
-
-def carried_object_loads(
-    mass: float, accelerations: object, gravity: object = (0.0, 0.0, -9.81)
-) -> np.ndarray:
-    """Load wrenches (T, 6) on a carried object: f = m (g - a(t)), moment 0 about its COM.
-
-    mass [kg]; accelerations (T, 3) [m/s^2] of the centre of mass in the grasp frame; gravity
-    (3,) [m/s^2] in the same frame.  (Angular acceleration terms are not modelled.)
-
-    Deprecated: use :func:`graspforce.manipulation.loads` (full Newton-Euler from a 6-DOF
-    trajectory, gravity turning with the hand).
-    """
-    import warnings
-
-    warnings.warn(
-        "carried_object_loads is deprecated; use graspforce.manipulation.loads",
-        DeprecationWarning,
-        stacklevel=2,
-    )
-    m = check_positive("mass [kg]", mass)
-    a = np.array(accelerations, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise DimensionError(f"accelerations must have shape (T, 3), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise InputError("accelerations must be finite")
-    gv = check_vector("gravity [m/s^2]", gravity, 3)
-    out = np.zeros((a.shape[0], 6))
-    out[:, :3] = m * (gv - a)
-    return out
 
 
 def _smoothness(value: object) -> float:

@@ -48,7 +48,7 @@ TABLE3_NOTE = (
     "another machine, language and solver; compare ratios, not absolute times."
 )
 
-#: Contact numbering of the paper's grasps (Tables 4-7; DESIGN.md's scenario list).
+#: Contact numbering of the paper's grasps (Tables 4-7, as :mod:`graspforce.scenarios` builds them).
 CONTACT_NAMES: dict[str, tuple[str, ...]] = {
     "tip": ("thumb", "index"),
     "tripod": ("thumb", "index", "middle"),

@@ -246,8 +246,8 @@ _ready = False
 def ensure_compiled(stream=None) -> float:
     """Compile (or load from numba's cache) :func:`newton_loop` now; seconds taken.
 
-    Called when a ``nonlinear`` solver is set up, so no solve pays for it (the first
-    solve of every study worker used to include ~0.3-1.2 s of it).  When it takes longer
+    Called when a ``nonlinear`` solver is set up, so no solve pays for it (loading the
+    cached compile takes ~0.3-1.2 s).  When it takes longer
     than :data:`NOTICE_AFTER` s (a compile, once per install: ``cache=True``), one line
     on stderr says so.  Runs once per process.
     """

@@ -7,7 +7,7 @@
                 l_n,i >= max(0, f_min,i)                     (eq. 8 and the margin)
 
 The paper's LP objective c^T gamma is left open there; the sum of normal forces is used
-(DESIGN.md), and ``Solution.objective`` reports it (``quadratic = False``).
+(the smallest total squeeze), and ``Solution.objective`` reports it (``quadratic = False``).
 
 Variables: the cone's edge weights (span form, eq. 21): lambda_i = T_i sigma_i, sigma_i >= 0,
 T_i's columns the n_s edges (each with normal component 1, so sum l_n = sum sigma).  The

@@ -15,18 +15,10 @@ of the order of the solver's tolerance), and certified (:class:`graspforce.Certi
 
 from __future__ import annotations
 
-from ..core.conic_form import ConicForm
-from ..core.problem import ForceProblem
 from .conic import ClarabelMethod
 from .registry import register
 
-__all__ = ["SocpSolver", "friction_soc_rows"]
-
-
-def friction_soc_rows(problem: ForceProblem):
-    """Rows A (with b = 0) and SOC cones of the exact cones (kept for callers of the old name;
-    see :meth:`graspforce.core.conic_form.ConicForm.friction_soc`)."""
-    return ConicForm(problem).friction_soc()
+__all__ = ["SocpSolver"]
 
 
 @register("socp")

@@ -1,8 +1,8 @@
 """Build once, share with the other local workers: a file-locked pickle per key.
 
 The paper's scenarios take seconds to set up (the hand's inverse kinematics: ~3 s for the
-cylinder, ~2 s for the tripod, ~0.6 s for the tip on this machine), and every local worker
-process of a study used to build every scenario itself.  :func:`shared` lets the first
+cylinder, ~2 s for the tripod, ~0.6 s for the tip on this machine), too long for every
+local worker process of a study to build every scenario itself.  :func:`shared` lets the first
 worker that needs a key build it while holding an exclusive lock on ``DIR/<key>.lock`` and
 leave the pickled result in ``DIR/<key>.pkl``; a worker that asks for the same key meanwhile
 waits on the lock (never longer than building it itself would take) and then loads the
