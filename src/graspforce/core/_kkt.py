@@ -41,9 +41,23 @@ def force_scale(problem: ForceProblem, wrench: np.ndarray, lam: np.ndarray) -> f
     return float(max(parts))
 
 
+def limit_force_scale(problem: ForceProblem) -> float:
+    """max_j |b_j| / ||R_:,j||_1 over the finite bounds b of the limit rows [N]: the contact
+    force a row's right-hand side asks for (the scale of a zero load that the limits alone
+    make infeasible, e.g. a spring no actuator can hold; 0 without such rows)."""
+    rows = problem.limit_rows
+    if not rows.n_rows:
+        return 0.0
+    b = np.concatenate([rows.lower, rows.upper])
+    col = np.concatenate([rows.scale, rows.scale])
+    ok = np.isfinite(b) & (col > 0)
+    return float(np.max(np.abs(b[ok]) / col[ok], initial=0.0))
+
+
 def _torque_scale(problem: ForceProblem, s: float) -> np.ndarray:
-    """(k,) s ||J_:,j||_1 [N m]: the scale of joint j's torque."""
-    return s * problem.joint_scale
+    """(n,) s ||R_:,j||_1: the scale of limit row j (a joint's torque [N m], an actuator's
+    force in its unit, an equality row's torque) (R: ``problem.limit_rows``)."""
+    return s * problem.limit_rows.scale
 
 
 def _max_normal(problem: ForceProblem) -> np.ndarray | None:
@@ -53,18 +67,15 @@ def _max_normal(problem: ForceProblem) -> np.ndarray | None:
 # ------------------------------------------------------------------------------- primal side
 def primal_violations(problem: ForceProblem, wrench: np.ndarray, lam: np.ndarray) -> dict:
     """Absolute violations of the exact constraints: equilibrium [N, N m], cone [N] (worst
-    negative margin), normal [N] (f_min shortfall or f_max excess), torque (k,) [N m]."""
+    negative margin), normal [N] (f_min shortfall or f_max excess), torque (n,): the excess
+    of every limit row (``problem.limit_rows``: joints [N m], actuators, equality rows)."""
     p = problem
     ln = lam[p.normal_index]
     normal = np.max(p.min_normal - ln, initial=0.0)
     fmax = _max_normal(p)
     if fmax is not None:
         normal = max(normal, float(np.max(ln - fmax, initial=0.0)))
-    torque = np.zeros(p.n_joints)
-    if p.jacobian is not None:
-        tau = p.jacobian.T @ lam
-        with np.errstate(invalid="ignore"):
-            torque = np.maximum.reduce([tau - p.torque_upper, p.torque_lower - tau, torque])
+    torque = p.limit_rows.excess(lam)
     return {
         "equilibrium": float(np.abs(p.G @ lam + wrench).max()),
         "cone": float(max(0.0, -p.cone_margins(lam).min())),
@@ -74,7 +85,7 @@ def primal_violations(problem: ForceProblem, wrench: np.ndarray, lam: np.ndarray
 
 
 def _relative_torque(problem: ForceProblem, excess: np.ndarray, s: float) -> float:
-    """Worst joint's torque-limit excess over its scale s ||J_:,j||_1 (0 / 0 = 0)."""
+    """Worst limit row's excess over its scale s ||R_:,j||_1 (0 / 0 = 0)."""
     if not excess.size:
         return 0.0
     ts = _torque_scale(problem, s)
@@ -153,7 +164,9 @@ class _Multipliers:
 
     @classmethod
     def of(cls, problem: ForceProblem, y, nu_lower, nu_upper, nu_min, nu_max) -> _Multipliers:
-        p, k, nc = problem, problem.n_joints, problem.n_contacts
+        """nu_lower / nu_upper over the stacked limit rows (``problem.limit_rows``, n,: the
+        joints' (k,) alone without an actuation)."""
+        p, k, nc = problem, problem.limit_rows.n_rows, problem.n_contacts
 
         def vec(name: str, x: Any, n: int) -> np.ndarray:
             if x is None:
@@ -164,7 +177,8 @@ class _Multipliers:
 
         lo, up = vec("nu_lower", nu_lower, k), vec("nu_upper", nu_upper, k)
         if k:
-            lo, up = _finite_part(lo, p.torque_lower), _finite_part(up, p.torque_upper)
+            rows = p.limit_rows
+            lo, up = _finite_part(lo, rows.lower), _finite_part(up, rows.upper)
         fmin = np.where(p.min_normal > 0, vec("nu_min", nu_min, nc), 0.0)
         fmax = vec("nu_max", nu_max, nc)
         if _max_normal(p) is not None:
@@ -177,16 +191,16 @@ class _Multipliers:
         """z from stationarity (module docstring)."""
         p = problem
         z = grad + p.G.T @ self.y
-        if p.jacobian is not None:
-            z = z + p.jacobian @ (self.nu_upper - self.nu_lower)
+        if self.nu_upper.size:
+            z = z + p.limit_rows.matrix @ (self.nu_upper - self.nu_lower)
         z[p.normal_index] += self.nu_max - self.nu_min
         return z
 
     def negative_part(self, problem: ForceProblem) -> float:
-        """Worst negative multiplier, in units of grad f (joint ones times ||J_:,j||_1)."""
+        """Worst negative multiplier, in units of grad f (limit rows' times ||R_:,j||_1)."""
         worst = max(0.0, -np.min(self.nu_min, initial=0.0), -np.min(self.nu_max, initial=0.0))
-        if problem.jacobian is not None:
-            col = problem.joint_scale
+        if self.nu_upper.size:
+            col = problem.limit_rows.scale
             worst = max(
                 worst, float(np.max(-np.minimum(self.nu_lower, self.nu_upper) * col, initial=0.0))
             )
@@ -201,10 +215,11 @@ def _gap(problem: ForceProblem, wrench, lam, m: _Multipliers, z: np.ndarray) -> 
     gap += _complementarity(ln - p.min_normal, m.nu_min)
     if _max_normal(p) is not None:
         gap += _complementarity(_max_normal(p) - ln, m.nu_max)
-    if p.jacobian is not None:
-        tau = p.jacobian.T @ lam
-        gap += _complementarity(p.torque_upper - tau, m.nu_upper)
-        gap += _complementarity(tau - p.torque_lower, m.nu_lower)
+    rows = p.limit_rows
+    if rows.n_rows:
+        tau = rows.values(lam)
+        gap += _complementarity(rows.upper - tau, m.nu_upper)
+        gap += _complementarity(tau - rows.lower, m.nu_lower)
     return gap
 
 
@@ -213,15 +228,17 @@ def _index(mask: np.ndarray) -> np.ndarray:
 
 
 def _sets(problem, lam, s, margins, tol) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(binding_torques, released, sliding) index arrays (module docstring)."""
+    """(binding limit rows, released, sliding) index arrays (module docstring); the binding
+    rows index ``problem.limit_rows`` (joints first, then actuators; equality rows never
+    count as binding: they hold for every answer)."""
     p = problem
-    binding = np.zeros(p.n_joints, dtype=bool)
-    if p.jacobian is not None:
-        tau, band = p.jacobian.T @ lam, tol * _torque_scale(p, s)
+    rows = p.limit_rows
+    binding = np.zeros(rows.n_rows, dtype=bool)
+    if rows.n_rows:
+        tau, band = rows.values(lam), tol * _torque_scale(p, s)
         with np.errstate(invalid="ignore"):
-            binding = (np.abs(tau - p.torque_upper) <= band) | (
-                np.abs(tau - p.torque_lower) <= band
-            )
+            binding = (np.abs(tau - rows.upper) <= band) | (np.abs(tau - rows.lower) <= band)
+        binding &= ~rows.is_equality
     released = lam[p.normal_index] <= p.min_normal + tol * s
     sliding = (np.asarray(margins) <= tol * s) & ~released
     return _index(binding), _index(released), _index(sliding)
@@ -232,7 +249,8 @@ def _ray_constant(p: ForceProblem, m: _Multipliers) -> float:
     c = -_complementarity(p.min_normal, m.nu_min)
     if _max_normal(p) is not None:
         c += _complementarity(_max_normal(p), m.nu_max)
-    if p.jacobian is not None:
-        c += _complementarity(p.torque_upper, m.nu_upper)
-        c -= _complementarity(p.torque_lower, m.nu_lower)
+    rows = p.limit_rows
+    if rows.n_rows:
+        c += _complementarity(rows.upper, m.nu_upper)
+        c -= _complementarity(rows.lower, m.nu_lower)
     return c

@@ -76,15 +76,19 @@ def _contact_states(p: ForceProblem, lam: np.ndarray, band: float):
 
 
 def _binding_joints(p: ForceProblem, lam: np.ndarray, s: float, t: float):
-    """(joint indices, column sign): +1 at the upper limit, -1 at the lower (nearer one)."""
-    if p.jacobian is None:
+    """(limit-row indices, column sign): +1 at the upper limit, -1 at the lower (nearer one),
+    and 0 on the equality rows (always active, their multiplier free), over the stacked
+    rows of ``p.limit_rows`` (the joints alone without an actuation)."""
+    rows = p.limit_rows
+    if not rows.n_rows:
         return np.zeros(0, dtype=int), np.zeros(0)
-    tau, band = p.jacobian.T @ lam, t * s * p.joint_scale
+    tau, band = rows.values(lam), t * s * rows.scale
     with np.errstate(invalid="ignore"):
-        d_up, d_lo = np.abs(tau - p.torque_upper), np.abs(tau - p.torque_lower)
-        on = (d_up <= band) | (d_lo <= band)
+        d_up, d_lo = np.abs(tau - rows.upper), np.abs(tau - rows.lower)
+        on = (d_up <= band) | (d_lo <= band) | rows.is_equality
     joints = np.flatnonzero(on)
-    return joints, np.where(d_up[joints] <= d_lo[joints], 1.0, -1.0)
+    sign = np.where(d_up[joints] <= d_lo[joints], 1.0, -1.0)
+    return joints, np.where(rows.is_equality[joints], 0.0, sign)
 
 
 def _directions(p: ForceProblem, lam: np.ndarray, boundary: np.ndarray, sign: np.ndarray):
@@ -127,13 +131,14 @@ def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(M / c, b, rcond=None)[0] / c
 
 
-def _solve_nonnegative(M: np.ndarray, b: np.ndarray, n_y: int) -> np.ndarray:
-    """argmin ||M u - b|| with u[n_y:] >= 0 (the equilibrium part u[:n_y] free): that part is
-    eliminated by projecting onto the complement of its columns' range, nu found by
-    Lawson-Hanson NNLS, then the equilibrium part by least squares."""
+def _solve_nonnegative(M: np.ndarray, b: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """argmin ||M u - b|| with u >= 0 where not ``free`` (bool per column: the equilibrium
+    part and the equality rows' multipliers are free): the free part is eliminated by
+    projecting onto the complement of its columns' range, nu found by Lawson-Hanson NNLS,
+    then the free part by least squares."""
     from scipy.optimize import nnls  # only on the rare degenerate path
 
-    My, Mn = M[:, :n_y], M[:, n_y:]
+    My, Mn = M[:, free], M[:, ~free]
     c = np.sqrt(np.einsum("ij,ij->j", Mn, Mn))
     c = np.where(c > 0, c, 1.0)
     U, sv, _ = np.linalg.svd(My, full_matrices=False)
@@ -143,7 +148,9 @@ def _solve_nonnegative(M: np.ndarray, b: np.ndarray, n_y: int) -> np.ndarray:
         return X - U @ (U.T @ X)
 
     nu = nnls(perp(Mn / c), perp(b[:, None])[:, 0], maxiter=50 * Mn.shape[1])[0] / c
-    return np.concatenate([_solve(My, b - Mn @ nu), nu])
+    u = np.empty(M.shape[1])
+    u[free], u[~free] = _solve(My, b - Mn @ nu), nu
+    return u
 
 
 def _normal_limits(p, lam, h, boundary, sign, apex) -> tuple[np.ndarray, np.ndarray]:
@@ -180,7 +187,9 @@ def _system(p: ForceProblem, lam, grad, s, t, tangent_weight, V):
     joints, jsign = _binding_joints(p, lam, s, t)
     ray, normal, owner = _directions(p, lam, boundary, sign)
     d = p.cone_scaling
-    cols = [V, p.jacobian[:, joints] * jsign] if joints.size else [V]
+    # an equality row's column enters with sign +1 and a free multiplier (_unpack splits it)
+    cols = [V, p.limit_rows.matrix[:, joints] * np.where(jsign == 0, 1.0, jsign)]
+    cols = cols if joints.size else [V]
     B = np.column_stack([*cols, -grad]) / d[:, None]  # [M | b] in w coordinates
     # free rows: the apex blocks, and the normal row where a normal limit is active
     drop = apex[owner]
@@ -202,12 +211,18 @@ def _system(p: ForceProblem, lam, grad, s, t, tangent_weight, V):
 def _unpack(p: ForceProblem, lam, grad, u, states, Y) -> dict[str, np.ndarray]:
     apex, boundary, sign, joints, jsign = states
     y, nu_j = Y @ u[: Y.shape[1]], u[Y.shape[1] :]
-    nu_up, nu_lo = np.zeros(p.n_joints), np.zeros(p.n_joints)
-    nu_up[joints[jsign > 0]] = nu_j[jsign > 0]
-    nu_lo[joints[jsign < 0]] = nu_j[jsign < 0]
+    n = p.limit_rows.n_rows
+    nu_up, nu_lo = np.zeros(n), np.zeros(n)
+    signed = np.where(jsign == 0, nu_j, jsign * nu_j)  # the row's nu_U - nu_L
+    # an inequality row keeps its side (a negative nu shows as a dual residual); a free
+    # equality nu splits by its sign into nu_U or nu_L >= 0
+    up = (jsign > 0) | ((jsign == 0) & (nu_j > 0))
+    lo = (jsign < 0) | ((jsign == 0) & (nu_j < 0))
+    nu_up[joints[up]] = signed[up]
+    nu_lo[joints[lo]] = -signed[lo]
     h = grad + p.G.T @ y
     if joints.size:
-        h = h + p.jacobian[:, joints] @ (jsign * nu_j)
+        h = h + p.limit_rows.matrix[:, joints] @ signed
     nu_min, nu_max = _normal_limits(p, lam, h, boundary, sign, apex)
     return {"y": y, "nu_lower": nu_lo, "nu_upper": nu_up, "nu_min": nu_min, "nu_max": nu_max}
 
@@ -237,5 +252,6 @@ def recover(
             reading += 1
             u = _solve(M, b)
             yield reading, _unpack(p, lam, grad, u, states, Y)
-            if np.any(u[n_y:] < 0):
-                yield reading, _unpack(p, lam, grad, _solve_nonnegative(M, b, n_y), states, Y)
+            free = np.concatenate([np.ones(n_y, dtype=bool), states[4] == 0])
+            if np.any(u[~free] < 0):
+                yield reading, _unpack(p, lam, grad, _solve_nonnegative(M, b, free), states, Y)

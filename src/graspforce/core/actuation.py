@@ -172,3 +172,96 @@ def _reduce(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         )
     Q = (vt.T / s) @ u[:, :n].T
     return Q, u[:, n:].copy()
+
+
+# ------------------------------------------------------------------ the stacked limit rows
+class LimitRows:
+    """Every linear row on the joint side of a problem, stacked:  lower <= R^T lambda <= upper.
+
+    R (m, n) = [J | J_u | J_N] with n = k + p + e:
+
+    - rows ``joints`` (0..k): tau = J^T lambda within the torque limits [tau_L, tau_U] [N m]
+      (+/-inf where a side is unlimited; all infinite when only an actuation is given);
+    - rows ``actuators`` (k..k+p): J_u^T lambda within u_L + Q_u tau_0 .. u_U + Q_u tau_0,
+      i.e. u_L <= u <= u_U (:meth:`Actuation.limit_rows`; in each actuator's unit);
+    - rows ``equalities`` (k+p..n): J_N^T lambda = N^T tau_0, lower == upper
+      (:meth:`Actuation.equality_rows`; the torques the mechanism cannot make).
+
+    Without an actuation n = k and the rows are exactly the torque limits, so a consumer
+    that handles torque rows through this object handles actuators for free.  An equality
+    row is the pair of inequalities lower <= r^T lambda <= upper with lower == upper: its
+    two multipliers nu_U, nu_L >= 0 enter every Lagrangian only as nu_U - nu_L, a free
+    multiplier (so the certificate is exact); solvers that cannot take a zero-width pair
+    (interior-point inequality rows) must pose them as true equalities.
+    ``scale`` (n,) = ||R_:,j||_1 [m]: what unit forces make on row j at most.
+    """
+
+    def __init__(self, matrix, lower, upper, n_joints: int, n_actuators: int) -> None:
+        self.matrix, self.lower, self.upper = matrix, lower, upper
+        self.n_joints, self.n_actuators = n_joints, n_actuators
+        self.scale = np.abs(matrix).sum(axis=0)
+        for arr in (matrix, lower, upper, self.scale):
+            arr.setflags(write=False)
+
+    @property
+    def n_rows(self) -> int:
+        return int(self.lower.size)
+
+    @property
+    def n_equalities(self) -> int:
+        return self.n_rows - self.n_joints - self.n_actuators
+
+    @property
+    def joints(self) -> slice:
+        return slice(0, self.n_joints)
+
+    @property
+    def actuators(self) -> slice:
+        return slice(self.n_joints, self.n_joints + self.n_actuators)
+
+    @property
+    def equalities(self) -> slice:
+        return slice(self.n_joints + self.n_actuators, self.n_rows)
+
+    @property
+    def is_equality(self) -> np.ndarray:
+        """(n,) bool: the equality rows."""
+        out = np.zeros(self.n_rows, dtype=bool)
+        out[self.equalities] = True
+        return out
+
+    def values(self, lam: np.ndarray) -> np.ndarray:
+        """R^T lambda (n,)."""
+        return self.matrix.T @ lam
+
+    def excess(self, lam: np.ndarray) -> np.ndarray:
+        """(n,) max(R^T lambda - upper, lower - R^T lambda, 0) (|residual| on equality rows)."""
+        v = self.values(lam)
+        with np.errstate(invalid="ignore"):
+            return np.maximum.reduce([v - self.upper, self.lower - v, np.zeros(self.n_rows)])
+
+
+def limit_rows(
+    jacobian: np.ndarray | None,
+    torque_lower: np.ndarray | None,
+    torque_upper: np.ndarray | None,
+    actuation: Actuation | None,
+    n_vars: int,
+) -> LimitRows:
+    """The :class:`LimitRows` of a problem's Jacobian, torque limits and actuation (none,
+    shape (n_vars, 0), without a Jacobian)."""
+    if jacobian is None:
+        return LimitRows(np.zeros((n_vars, 0)), np.zeros(0), np.zeros(0), 0, 0)
+    k = jacobian.shape[1]
+    mats, lows, ups = [jacobian], [torque_lower], [torque_upper]
+    p = 0
+    if actuation is not None:
+        Ju, lo, hi = actuation.limit_rows(jacobian)
+        JN, b = actuation.equality_rows(jacobian)
+        mats += [Ju, JN]
+        lows += [lo, b]
+        ups += [hi, b]
+        p = actuation.n_actuators
+    return LimitRows(
+        np.ascontiguousarray(np.hstack(mats)), np.concatenate(lows), np.concatenate(ups), k, p
+    )

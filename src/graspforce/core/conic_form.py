@@ -10,17 +10,24 @@ and Clarabel's convention A x + s = b, s in K, the blocks are, in this order (ea
 it has rows):
 
     equilibrium    G lambda + s = -g           s in {0}^6                   [N, N m]
+    equality       J_N^T lambda + s = N^T tau_0  s in {0}  (actuation: the torques the
+                                                   mechanism cannot make; joins {0}^6)
     torque_upper   J^T lambda + s = tau_U      s >= 0   (finite limits)     [N m]
     torque_lower  -J^T lambda + s = -tau_L     s >= 0
+    actuator_upper J_u^T lambda + s = u_U + Q_u tau_0    s >= 0   (u <= u_U)
+    actuator_lower -J_u^T lambda + s = -(u_L + Q_u tau_0) s >= 0  (u >= u_L)
     min_normal    -l_n,i + s = -f_min,i        s >= 0   (f_min,i > 0)       [N]
     max_normal     l_n,i + s = f_max,i         s >= 0   (finite f_max,i)    [N]
     friction       -D_i lambda_i + s = 0       s in SOC(3 | 4)  (exact cones; ``lmi`` swaps
                                                                  in its PSD blocks)
 
 D = :attr:`ForceProblem.cone_scaling` ((mu, 1, 1) per hard contact, (1, 1/mu, 1/mu, 1/mu_t)
-per soft one).  Each linear block is written as "row <= b" exactly as it enters the
-Lagrangian of :mod:`graspforce.core.solution`, so the duals Clarabel returns for these rows ARE
-the certificate's multipliers (y, nu_U, nu_L, nu_f, nu_x), up to the load scaling below.
+per soft one).  The equality and actuator rows come from ``problem.limit_rows``
+(:class:`graspforce.core.actuation.LimitRows`: J^T lambda = A u + C eta + tau_0 reduced to
+rows on lambda); without an actuation there are none.  Each linear block is written as
+"row <= b" exactly as it enters the Lagrangian of :mod:`graspforce.core.solution`, so the
+duals Clarabel returns for these rows ARE the certificate's multipliers (y, nu_U, nu_L,
+nu_f, nu_x), up to the load scaling below.
 All matrices are scipy.sparse: memory is linear in the number of contacts.
 
 Load scaling.  A solve divides the whole right-hand side by the load's force scale
@@ -51,6 +58,9 @@ __all__ = [
     "ConicForm",
     "LinearLimit",
     "Rows",
+    "actuator_lower",
+    "actuator_upper",
+    "equality",
     "equilibrium_rows",
     "friction_cones",
     "friction_rows",
@@ -128,11 +138,12 @@ def friction_rows(D: np.ndarray) -> sparse.csr_matrix:
     return sparse.diags(-np.asarray(D, dtype=float), format="csr")
 
 
-def linear_cones(n_limit_rows: int) -> list[Any]:
-    """Clarabel's cones of [equilibrium; limit rows]: {0}^6, then R+^n (when n > 0)."""
-    cones: list[Any] = [clarabel.ZeroConeT(6)]
-    if n_limit_rows:
-        cones.append(clarabel.NonnegativeConeT(int(n_limit_rows)))
+def linear_cones(n_limit_rows: int, n_equality: int = 0) -> list[Any]:
+    """Clarabel's cones of [equilibrium; limit rows]: {0}^(6 + e) for the equilibrium and
+    the first e limit rows (equality rows), then R+^(n - e) (when n > e)."""
+    cones: list[Any] = [clarabel.ZeroConeT(6 + int(n_equality))]
+    if n_limit_rows > n_equality:
+        cones.append(clarabel.NonnegativeConeT(int(n_limit_rows - n_equality)))
     return cones
 
 
@@ -146,25 +157,59 @@ def _normal_selector(p: ForceProblem, contacts: np.ndarray) -> sparse.csr_matrix
     return normal_selector(p.normal_index, contacts, p.n_vars)
 
 
-def _torque_limit(p: ForceProblem, name: str, limit: np.ndarray | None, sign: float):
-    """sign J^T lambda <= sign tau on the joints where tau is finite (:func:`torque_rows`)."""
-    if p.jacobian is None or limit is None:
-        empty = np.zeros(0)
-        return LinearLimit(name, sparse.csr_matrix((0, p.n_vars)), empty, empty.astype(int),
-                           "joint", empty)  # fmt: skip
-    idx = np.flatnonzero(np.isfinite(limit))
-    A, b, scale = torque_rows(p.jacobian, limit, sign, idx)
-    return LinearLimit(name, sparse.csr_matrix(A), b, idx, "joint", scale)
+def _empty_limit(p: ForceProblem, name: str, of: str) -> LinearLimit:
+    empty = np.zeros(0)
+    return LinearLimit(name, sparse.csr_matrix((0, p.n_vars)), empty, empty.astype(int), of, empty)
+
+
+def _row_limit(p: ForceProblem, name: str, part: slice, side: str, of: str) -> LinearLimit:
+    """sign R_:,j^T lambda <= sign bound_j over the rows ``part`` of ``p.limit_rows`` where
+    the bound is finite (:func:`torque_rows`; sign +1 for the "upper" side, -1 "lower");
+    ``index`` counts within the part (joint j, actuator j)."""
+    rows = p.limit_rows
+    if not rows.n_rows or part.stop == part.start:
+        return _empty_limit(p, name, of)
+    bound = (rows.upper if side == "upper" else rows.lower)[part]
+    idx = np.flatnonzero(np.isfinite(bound))
+    A, b, scale = torque_rows(rows.matrix[:, part], bound, 1.0 if side == "upper" else -1.0, idx)
+    return LinearLimit(name, sparse.csr_matrix(A), b, idx, of, scale)
 
 
 def torque_upper(p: ForceProblem) -> LinearLimit:
     """J^T lambda <= tau_U on the joints with a finite upper limit."""
-    return _torque_limit(p, "torque_upper", p.torque_upper, 1.0)
+    return _row_limit(p, "torque_upper", p.limit_rows.joints, "upper", "joint")
 
 
 def torque_lower(p: ForceProblem) -> LinearLimit:
     """-J^T lambda <= -tau_L on the joints with a finite lower limit."""
-    return _torque_limit(p, "torque_lower", p.torque_lower, -1.0)
+    return _row_limit(p, "torque_lower", p.limit_rows.joints, "lower", "joint")
+
+
+def actuator_upper(p: ForceProblem) -> LinearLimit:
+    """J_u^T lambda <= u_U + Q_u tau_0 (u <= u_U) on the actuators with a finite upper limit
+    (:class:`graspforce.Actuation`; none without an actuation)."""
+    return _row_limit(p, "actuator_upper", p.limit_rows.actuators, "upper", "actuator")
+
+
+def actuator_lower(p: ForceProblem) -> LinearLimit:
+    """-J_u^T lambda <= -(u_L + Q_u tau_0) (u >= u_L) on the actuators with a finite lower
+    limit."""
+    return _row_limit(p, "actuator_lower", p.limit_rows.actuators, "lower", "actuator")
+
+
+def equality(p: ForceProblem) -> LinearLimit:
+    """J_N^T lambda = N^T tau_0: the joint torques the mechanism cannot make stay at the
+    passive ones (ZERO-cone rows, each divided by ||J_N,:,j||_1 like a torque row).  A row
+    whose column is exactly zero and whose right-hand side is 0 says nothing and is left out
+    (one with b != 0 stays: no force meets it, and its ray says so)."""
+    rows = p.limit_rows
+    part = rows.equalities
+    if part.stop == part.start:
+        return _empty_limit(p, "equality", "equality")
+    b = rows.upper[part]
+    idx = np.flatnonzero((rows.scale[part] > 0) | (b != 0))
+    A, rhs, scale = torque_rows(rows.matrix[:, part], b, 1.0, idx)
+    return LinearLimit("equality", sparse.csr_matrix(A), rhs, idx, "equality", scale)
 
 
 def min_normal(p: ForceProblem) -> LinearLimit:
@@ -186,12 +231,16 @@ def max_normal(p: ForceProblem) -> LinearLimit:
 _MULTIPLIER = {
     "torque_upper": "nu_upper",
     "torque_lower": "nu_lower",
+    "actuator_upper": "nu_upper",
+    "actuator_lower": "nu_lower",
     "min_normal": "nu_min",
     "max_normal": "nu_max",
 }
 
-#: The linear constraint kinds, in row order.
-LIMITS = (torque_upper, torque_lower, min_normal, max_normal)
+#: The linear constraint kinds, in row order (the equality rows first: they join the
+#: equilibrium's zero cone).
+LIMITS = (equality, torque_upper, torque_lower, actuator_upper, actuator_lower, min_normal,
+          max_normal)  # fmt: skip
 
 
 # ------------------------------------------------------------------------------ the form
@@ -233,6 +282,10 @@ class ConicForm:
         self.sizes = problem.sizes
         self.offsets = problem.offsets
         self.n_limit_rows = int(sum(lim.n_rows for lim in self.limits))
+        eq = self.block("equality")
+        #: the first n_equality_rows of the limit rows are equalities (zero cone), the rest
+        #: inequalities "row <= b"
+        self.n_equality_rows = 0 if eq is None else eq.n_rows
         if self.limits:
             self.limit_A = sparse.vstack([lim.A for lim in self.limits], format="csr")
             self.limit_b = np.concatenate([lim.b for lim in self.limits])
@@ -266,7 +319,7 @@ class ConicForm:
         F, f_cones = self.friction_soc() if friction is None else friction
         A = sparse.vstack([self.equilibrium, A_lim, F], format="csr")
         b = np.concatenate([np.zeros(6), b_lim, np.zeros(F.shape[0])])
-        cones = linear_cones(self.n_limit_rows)
+        cones = linear_cones(self.n_limit_rows, self.n_equality_rows)
         blocks = {"equilibrium": (slice(0, 6), np.arange(6))}
         row = 6
         for lim in self.limits:
@@ -293,28 +346,38 @@ class ConicForm:
 
     def zero_is_feasible(self) -> bool:
         """True when lambda = 0 meets every linear limit (then a zero load has lambda = 0)."""
-        return bool(np.all(self.limit_b >= 0))
+        e = self.n_equality_rows
+        return bool(np.all(self.limit_b[:e] == 0) and np.all(self.limit_b[e:] >= 0))
 
     def multipliers(self, duals: np.ndarray, factor: float) -> dict[str, np.ndarray]:
         """The certificate's multipliers from the duals of [equilibrium; limits] rows.
 
         ``factor`` undoes the load scaling (sigma^(p-1), module docstring).  Returns y (6,),
-        nu_upper/nu_lower (k,) and nu_min/nu_max (n_c,), zeros where a limit is absent.
+        nu_upper/nu_lower over the problem's stacked limit rows (``problem.limit_rows``: the
+        joints (k,) alone without an actuation) and nu_min/nu_max (n_c,), zeros where a limit
+        is absent.  An equality row's dual is free: its positive part goes to nu_upper, its
+        negative part to nu_lower (nu_U - nu_L is the row's multiplier).
         """
         p = self.problem
+        rows = p.limit_rows
         out = {
             "y": factor * np.asarray(duals[:6], dtype=float),
-            "nu_upper": np.zeros(p.n_joints),
-            "nu_lower": np.zeros(p.n_joints),
+            "nu_upper": np.zeros(rows.n_rows),
+            "nu_lower": np.zeros(rows.n_rows),
             "nu_min": np.zeros(p.n_contacts),
             "nu_max": np.zeros(p.n_contacts),
         }
+        start = {"joint": 0, "actuator": rows.actuators.start, "equality": rows.equalities.start}
         row = 6
         for lim in self.limits:
-            key = _MULTIPLIER[lim.name]
-            dual = np.asarray(duals[row : row + lim.n_rows], dtype=float)
-            out[key][lim.index] = factor * dual / lim.row_scale
+            nu = factor * np.asarray(duals[row : row + lim.n_rows], dtype=float) / lim.row_scale
             row += lim.n_rows
+            if lim.name == "equality":
+                at = start["equality"] + lim.index
+                out["nu_upper"][at], out["nu_lower"][at] = np.maximum(nu, 0), np.maximum(-nu, 0)
+                continue
+            at = lim.index + start.get(lim.of, 0)
+            out[_MULTIPLIER[lim.name]][at] = nu
         return out
 
 

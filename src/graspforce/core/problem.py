@@ -7,6 +7,8 @@ Problem (paper eq. 9, with DESIGN.md's margins):
                 lambda_i in K_i(mu_i/eta, mu_t,i/eta)  exact friction cones (eqs. 6, 14)
                 f_min,i <= l_n,i <= f_max,i         normal force limits       [N]
                 tau_L <= J^T lambda <= tau_U        joint torques (eq. 4)     [N m]
+                J^T lambda = A u + C eta + tau_0,   the actuation (optional)
+                u_L <= u <= u_U, eta free           (:class:`graspforce.Actuation`)
 
 with eta >= 1 the friction safety factor.  Because -G^+ g is orthogonal to null(G), this is
 the paper's "minimise lambda_int^T lambda_int" (eqs. 10-12): a strictly convex SOCP with a
@@ -22,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DimensionError, InputError
+from .actuation import Actuation, LimitRows, limit_rows
 from .checks import check_matrix, check_vector
 from .contact import cone_scaling
 from .grasp import Grasp, block_offsets, null_space_basis, pseudo_inverse
@@ -111,6 +114,26 @@ def _number(name: str, value: object, low: float, allowed: str) -> float:
     return x
 
 
+def _checked_actuation(actuation: object, jacobian: np.ndarray | None) -> Actuation | None:
+    """The actuation, checked against the Jacobian (it needs one, with one column per joint)."""
+    if actuation is None:
+        return None
+    if not isinstance(actuation, Actuation):
+        raise InputError(
+            f"actuation must be a graspforce.Actuation (or None), got {type(actuation).__name__}"
+        )
+    if jacobian is None:
+        raise InputError(
+            "an actuation needs a jacobian: its rows act on the joint torques tau = J^T lambda"
+        )
+    if actuation.n_joints != jacobian.shape[1]:
+        raise DimensionError(
+            f"the actuation has {actuation.n_joints} joint rows but the jacobian has "
+            f"{jacobian.shape[1]} joint columns; they must match"
+        )
+    return actuation
+
+
 class ForceProblem:
     """A grasp (or raw G) with its friction, torque and margin constraints.
 
@@ -126,6 +149,13 @@ class ForceProblem:
         ``None`` (no limits; the attribute is then None).
     friction_safety : eta >= 1; plan with mu/eta and mu_t/eta.
     torsion_weight : w >= 0, objective uses (w l_m)^2 for soft contacts (1 = plain ||lambda||^2).
+    actuation : :class:`graspforce.Actuation` or ``None``.  The joint torques come from the
+        hand's actuators, couplings and springs: J^T lambda = A u + C eta + tau_0 with
+        u_L <= u <= u_U; reduced to rows on lambda (p actuator limit rows and k - p - r
+        equality rows; :attr:`limit_rows`).  Needs a Jacobian with one column per joint.
+        ``None``: the joints are the actuators (only the torque limits apply).  Torque
+        limits given as well are kept as extra rows: tau_L <= J^T lambda <= tau_U bounds the
+        total joint torque (e.g. what a joint's structure takes) besides the actuators'.
 
     Problems are immutable (arrays are read-only) and hold no solver state: solvers are
     separate objects (:func:`graspforce.get_solver`).
@@ -141,6 +171,7 @@ class ForceProblem:
         friction_safety: float = 1.0,
         torsion_weight: float = 1.0,
         max_normal: object = None,
+        actuation: Actuation | None = None,
     ):
         if not isinstance(grasp, Grasp):
             raise InputError(f"grasp must be a graspforce.Grasp, got {type(grasp).__name__}")
@@ -158,6 +189,7 @@ class ForceProblem:
             friction_safety,
             torsion_weight,
             max_normal,
+            actuation,
         )
         self.grasp: Grasp | None = grasp
 
@@ -175,6 +207,7 @@ class ForceProblem:
         friction_safety: float = 1.0,
         torsion_weight: float = 1.0,
         max_normal: object = None,
+        actuation: Actuation | None = None,
     ) -> ForceProblem:
         """Build a problem from a raw grasp matrix G (6, m) and per-contact cone parameters.
 
@@ -221,6 +254,7 @@ class ForceProblem:
             friction_safety,
             torsion_weight,
             max_normal,
+            actuation,
         )
         self.grasp = None
         return self
@@ -238,6 +272,7 @@ class ForceProblem:
         friction_safety: float,
         torsion_weight: float,
         max_normal: object = None,
+        actuation: Actuation | None = None,
     ) -> None:
         nc = len(models)
         self.models = models
@@ -288,6 +323,7 @@ class ForceProblem:
             self.torque_lower, self.torque_upper = lo, hi
         elif torque_lower is not None or torque_upper is not None:
             raise InputError("torque limits need a jacobian (tau = J^T lambda)")
+        self.actuation = _checked_actuation(actuation, self.jacobian)
         for arr in (self.G, self.mu, self.torsion, self.min_normal, self.sizes, self.offsets):
             arr.setflags(write=False)
         for arr in (self.jacobian, self.torque_lower, self.torque_upper, self.max_normal):
@@ -298,11 +334,26 @@ class ForceProblem:
     def __repr__(self) -> str:
         kinds = {md: self.models.count(md) for md in ("hard", "soft") if md in self.models}
         tl = "with" if self.has_torque_limits else "without"
-        return f"ForceProblem({self.n_contacts} contacts {kinds}, {tl} torque limits)"
+        act = "" if self.actuation is None else f", {self.actuation!r}"
+        return f"ForceProblem({self.n_contacts} contacts {kinds}, {tl} torque limits{act})"
 
     @property
     def n_joints(self) -> int:
         return 0 if self.jacobian is None else self.jacobian.shape[1]
+
+    @cached_property
+    def limit_rows(self) -> LimitRows:
+        """Every row on J^T lambda stacked: lower <= R^T lambda <= upper, R = [J | J_u | J_N]
+        (torque limits, actuator limits, the mechanism's equality rows;
+        :class:`graspforce.core.actuation.LimitRows`).  Without an actuation: the torque rows."""
+        return limit_rows(
+            self.jacobian, self.torque_lower, self.torque_upper, self.actuation, self.n_vars
+        )
+
+    @property
+    def n_actuators(self) -> int:
+        """p, the actuation's number of actuators (0 without one)."""
+        return 0 if self.actuation is None else self.actuation.n_actuators
 
     @property
     def has_torque_limits(self) -> bool:
@@ -419,6 +470,7 @@ class ForceProblem:
             "friction_safety": self.friction_safety,
             "torsion_weight": self.torsion_weight,
             "max_normal": self.max_normal,
+            "actuation": self.actuation,
         }
         args.update(changes)
         if self.grasp is not None:

@@ -29,6 +29,15 @@ sum of the complementarity products).  Three relative numbers decide ``holds``:
 each against :data:`TOLERANCES`.  The sets (0-based indices) use the relative ``set``
 tolerance t: ``binding_torques`` tau_j within t s ||J_:,j||_1 of a finite limit,
 ``released`` l_n <= f_min + t s, ``sliding`` cone margin <= t s and not released.
+
+Actuation (:class:`graspforce.Actuation`).  J^T lambda = A u + C eta + tau_0 becomes rows on
+lambda (``problem.limit_rows``, R = [J | J_u | J_N]): u_L + Q_u tau_0 <= J_u^T lambda <=
+u_U + Q_u tau_0 and J_N^T lambda = N^T tau_0.  They enter the Lagrangian exactly as the
+torque rows do, nu_U^T (R^T lambda - upper) + nu_L^T (lower - R^T lambda) over all rows, so
+stationarity reads z = grad f + G^T y + R (nu_U - nu_L) - ...; an equality row has lower ==
+upper, and its free multiplier is nu_U - nu_L (``equality_multipliers``).  Actuator row j is
+judged against s ||J_u,:,j||_1 (in the actuator's unit) and ``binding_actuators`` are the
+actuators within t s ||J_u,:,j||_1 of a finite limit.
 The arithmetic (violations, dual cones, gap, sets, multiplier recovery) is in
 :mod:`graspforce.core._kkt`.
 """
@@ -54,6 +63,7 @@ from ._kkt import (
     _sets,
     dual_cone_violation,
     force_scale,
+    limit_force_scale,
     primal_violations,
     relative,
 )
@@ -113,6 +123,12 @@ class Certificate:
     cone_multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: the force scale s [N] the residuals are relative to
     scale: float = float("nan")
+    #: with an actuation (else empty): multipliers of u >= u_L and u <= u_U (p,), the free
+    #: multipliers of the equality rows (k - p - r,), and the actuators whose limit binds
+    actuator_lower_multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    actuator_upper_multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    equality_multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    binding_actuators: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.intp))
 
     @classmethod
     def from_multipliers(
@@ -163,11 +179,12 @@ class Certificate:
         gap_rel = relative(abs(_gap(p, g, lam, mult, z)), gap_scale)
         binding, released, sliding = _sets(p, lam, s, margins, tol["set"])
         holds = primal_rel <= tol["primal"] and dual_rel <= tol["dual"] and gap_rel <= tol["gap"]
+        rows, k = p.limit_rows, p.n_joints
         return cls(
-            mult.y, mult.nu_lower, mult.nu_upper, binding, released, sliding,
-            primal_rel, dual_rel, gap_rel, bool(holds),
+            mult.y, mult.nu_lower[:k], mult.nu_upper[:k], binding[binding < k], released,
+            sliding, primal_rel, dual_rel, gap_rel, bool(holds),
             normal_lower_multipliers=mult.nu_min, normal_upper_multipliers=mult.nu_max,
-            cone_multipliers=z, scale=s,
+            cone_multipliers=z, scale=s, **_actuation_parts(rows, mult, binding),
         )  # fmt: skip
 
     @classmethod
@@ -236,7 +253,8 @@ class Certificate:
         - E^T nu_f + E^T nu_x lies in K*.  So the ray proves infeasibility when that bound
         b is > 0 and z is in K*: ``holds`` is b > 0 with the dual-cone violation of z (and
         any negative nu) below ``dual`` times b / s.  ``dual_residual`` is that violation
-        over b / s (s = max(|g|_inf, max f_min)); ``primal_residual`` and ``duality_gap`` NaN.
+        over b / s (s = max(|g|_inf, max f_min), or for a zero load the limit rows' own
+        force scale max_j |b_j| / ||R_:,j||_1); ``primal_residual`` and ``duality_gap`` NaN.
         ``cone_duals``: the method's own z in ITS dual cone (``linear``'s polyhedral cones,
         whose dual cone is larger than the exact one); the violation is then its distance
         from the z above (the ray proves the method's problem infeasible).
@@ -248,6 +266,8 @@ class Certificate:
         z = mult.cone_dual(p, np.zeros(p.n_vars))
         bound = float(mult.y @ g) - _ray_constant(p, mult)
         s = force_scale(p, g, np.full(p.n_vars, np.nan))
+        if s == 0:  # a zero load the limits alone make infeasible: their own force scale
+            s = limit_force_scale(p)
         if cone_duals is None:
             cone_viol = float(np.max(dual_cone_violation(p, z), initial=0.0))
         else:
@@ -256,12 +276,27 @@ class Certificate:
         dual_rel = relative(viol, bound / s) if bound > 0 and s > 0 else float("inf")
         empty = np.zeros(0, dtype=np.intp)
         nan = float("nan")
+        k = p.n_joints
         return cls(
-            mult.y, mult.nu_lower, mult.nu_upper, empty, empty, empty, nan, dual_rel, nan,
-            bool(bound > 0 and dual_rel <= tol["dual"]), infeasibility_ray=mult.y.copy(),
+            mult.y, mult.nu_lower[:k], mult.nu_upper[:k], empty, empty, empty, nan, dual_rel,
+            nan, bool(bound > 0 and dual_rel <= tol["dual"]), infeasibility_ray=mult.y.copy(),
             normal_lower_multipliers=mult.nu_min, normal_upper_multipliers=mult.nu_max,
-            cone_multipliers=z, scale=s,
+            cone_multipliers=z, scale=s, **_actuation_parts(p.limit_rows, mult, empty),
         )  # fmt: skip
+
+
+def _actuation_parts(rows: Any, mult: _Multipliers, binding: np.ndarray) -> dict[str, Any]:
+    """The certificate's actuator fields from the stacked limit-row multipliers and binding
+    rows (``problem.limit_rows``: joints, then actuators, then equality rows)."""
+    a, e = rows.actuators, rows.equalities
+    return {
+        "actuator_lower_multipliers": mult.nu_lower[a].copy(),
+        "actuator_upper_multipliers": mult.nu_upper[a].copy(),
+        "equality_multipliers": mult.nu_upper[e] - mult.nu_lower[e],
+        "binding_actuators": (binding[(binding >= a.start) & (binding < a.stop)] - a.start).astype(
+            np.intp
+        ),
+    }
 
 
 # ---------------------------------------------------------------------------------- Solution
@@ -272,6 +307,7 @@ _RESIDUAL_KEYS = (
     "torque_violation",
     "normal_violation",
 )
+_ACTUATION_KEYS = ("actuator_violation", "equality_residual")
 
 
 @dataclass
@@ -343,6 +379,14 @@ class Solution:
         return None if J is None else J.T @ self.lam
 
     @property
+    def actuator_forces(self) -> np.ndarray | None:
+        """(p,) u = Q_u (J^T lambda - tau_0), the actuator forces that make the joint torques
+        (each in its actuator's unit), or None when the problem has no actuation
+        (:meth:`graspforce.Actuation.actuator_forces`)."""
+        act = self.problem.actuation
+        return None if act is None else act.actuator_forces(self.problem.jacobian.T @ self.lam)
+
+    @property
     def scale(self) -> float:
         """s = max(|g|_inf, max f_min, |lambda|_inf) [N] (module docstring)."""
         return force_scale(self.problem, self.wrench, self.lam)
@@ -354,23 +398,33 @@ class Solution:
         scale s (module docstring; 0 for an exact zero answer); cone_margin: the worst
         contact's signed margin [N] (>= 0 inside every exact cone); torque_violation: worst
         excess over the torque limits [N m] (0 within); normal_violation: worst shortfall
-        below min_normal or excess over max_normal [N].
+        below min_normal or excess over max_normal [N].  With an actuation also
+        actuator_violation: worst excess of u over [u_L, u_U] (in the actuators' units; 0
+        within) and equality_residual: ||N^T (J^T lambda - tau_0)||_inf [N m], the part of
+        the joint torques the mechanism cannot make.
         """
         p, lam, g = self.problem, self.lam, self.wrench
+        keys = _RESIDUAL_KEYS + (_ACTUATION_KEYS if p.actuation is not None else ())
         if not np.all(np.isfinite(lam)):
-            return dict.fromkeys(_RESIDUAL_KEYS, float("nan"))
+            return dict.fromkeys(keys, float("nan"))
         v = primal_violations(p, g, lam)
-        return {
+        rows = p.limit_rows
+        out = {
             "equilibrium": v["equilibrium"],
             "equilibrium_relative": relative(v["equilibrium"], self.scale),
             "cone_margin": float(p.cone_margins(lam).min()),
-            "torque_violation": float(np.max(v["torque"], initial=0.0)),
+            "torque_violation": float(np.max(v["torque"][rows.joints], initial=0.0)),
             "normal_violation": v["normal"],
         }
+        if p.actuation is not None:
+            out["actuator_violation"] = float(np.max(v["torque"][rows.actuators], initial=0.0))
+            out["equality_residual"] = float(np.max(v["torque"][rows.equalities], initial=0.0))
+        return out
 
     def check(self) -> bool:
         """True when every exact constraint holds to :data:`TOLERANCES`, relative to the
-        force scale s (torque rows to s ||J_:,j||_1; see the module docstring)."""
+        force scale s (torque, actuator and equality rows to s ||R_:,j||_1; see the module
+        docstring)."""
         p, lam = self.problem, self.lam
         if not np.all(np.isfinite(lam)):
             return False

@@ -216,6 +216,11 @@ class RealtimeSolver:
                 "the realtime solver needs torsion_weight > 0 for soft contacts "
                 "(weight 0 leaves the optimum non-unique); use method='socp'"
             )
+        if p.actuation is not None:
+            raise InputError(
+                "the realtime solver does not support an actuation model (gf.Actuation) yet; "
+                "use method='socp' for this problem"
+            )
         form = ConicForm(p)  # every constraint row the kernel needs comes from the one assembly
         if form.block("max_normal") is not None:
             raise InputError(

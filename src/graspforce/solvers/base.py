@@ -18,14 +18,31 @@ import numpy as np
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate, Solution
+from ..errors import InputError
 
-__all__ = ["MethodSolver", "RawResult"]
+__all__ = ["MethodSolver", "RawResult", "actuation_methods", "refuse_actuation"]
 
 #: (lam or None, status, iterations, info) or the same with a Certificate (or None) appended
 RawResult = (
     tuple[np.ndarray | None, str, int, dict[str, Any]]
     | tuple[np.ndarray | None, str, int, dict[str, Any], Certificate | None]
 )
+
+
+def actuation_methods() -> list[str]:
+    """The registered methods that honour an actuation model."""
+    from .registry import _REGISTRY  # the registry imports this module's subclasses
+
+    return sorted(n for n, cls in _REGISTRY.items() if getattr(cls, "supports_actuation", False))
+
+
+def refuse_actuation(what: str) -> None:
+    """Raise the one clear error of a method (or tool) that cannot pose an actuation."""
+    raise InputError(
+        f"{what!r} does not support an actuation model (gf.Actuation: J^T lambda = A u + "
+        f"C eta + tau_0); methods that do: {', '.join(actuation_methods())}; or give the "
+        "problem torque limits instead (actuation=None)"
+    )
 
 
 class MethodSolver:
@@ -39,8 +56,13 @@ class MethodSolver:
     name: ClassVar[str] = ""
     #: True: objective reported is ||lambda||^2; False: sum of normal forces (LP methods).
     quadratic: ClassVar[bool] = True
+    #: True when the method poses the actuation rows (``problem.limit_rows``: actuator limits
+    #: and the mechanism's equality rows); a method that does not refuses such a problem.
+    supports_actuation: ClassVar[bool] = False
 
     def __init__(self, problem: ForceProblem, **options: Any) -> None:
+        if getattr(problem, "actuation", None) is not None and not self.supports_actuation:
+            refuse_actuation(self.name)
         self.problem = problem
         self.options = options
 

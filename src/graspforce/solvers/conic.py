@@ -42,6 +42,7 @@ class ClarabelMethod(MethodSolver):
     """
 
     objective_kind = "quadratic"
+    supports_actuation = True  # the conic form poses the actuation rows
 
     def __init__(self, problem: ForceProblem, **options: Any) -> None:
         super().__init__(problem, **options)

@@ -1,0 +1,58 @@
+"""A planar two-finger tendon gripper with a distal spring (test helper, not library code).
+
+Each finger has two hinge joints about its own axis (+z on the right finger, -z on the
+mirrored left one) and touches the object (centre at the origin) once, on its distal link, at
+c = (+-a, 0, 0) with the normal into the object, tangent t = +y.  Its proximal joint sits
+l1 below the contact (at c - (0, l1, 0)) and its distal joint l2 below it, both directly under
+c, so a contact force with normal component n [N] makes the joint torques
+
+    tau_1 = l1 n,   tau_2 = l2 n                                   [N m]
+
+(tangential forces pass through the joints' vertical line: no torque about z).  ONE tendon
+drives both joints with moment arms (r1, r2) (A = [[r1], [r2]] per finger, tension u [N]),
+and a torsion spring on the distal joint gives tau_0 = (0, s).  Then
+J^T lambda = A u + tau_0 reads l1 n = r1 u, l2 n = r2 u + s, so
+
+    n* = r1 s / (r1 l2 - r2 l1),   u* = l1 n* / r1
+
+whatever the load: the mechanism fixes the grip.  Under a load W along -y the object's
+equilibrium gives each contact l_t = W / 2 (force and moment balance of the mirrored pair),
+so the load is held exactly when W / 2 <= mu n*, with ||lambda||^2 = 2 (n*^2 + W^2 / 4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import graspforce as gf
+
+
+@dataclass
+class TendonGripper:
+    problem: gf.ForceProblem
+    grip: float  # n* [N]
+    tension: float  # u* [N]
+
+
+def tendon_gripper(
+    a=0.02, l1=0.08, l2=0.03, r1=0.01, r2=0.008, s=-0.05, mu=0.5, u_max=np.inf
+) -> TendonGripper:
+    contacts = [
+        gf.Contact((a, 0, 0), (-1, 0, 0), mu, tangent=(0, 1, 0)),
+        gf.Contact((-a, 0, 0), (1, 0, 0), mu, tangent=(0, 1, 0)),
+    ]
+    grasp = gf.Grasp(contacts)
+    J = np.zeros((6, 4))
+    for i, (c, axis) in enumerate(zip(((a, 0, 0), (-a, 0, 0)), (1.0, -1.0))):
+        z = np.array([0.0, 0.0, axis])
+        for j, depth in enumerate((l1, l2)):
+            r = np.array(c) - (np.array(c) - np.array([0.0, depth, 0.0]))  # c - p_j
+            # tau_j = z . (r x f) = (z x r) . f, f = frame @ lambda_i
+            J[3 * i : 3 * i + 3, 2 * i + j] = grasp.frames[i].T @ np.cross(z, r)
+    A = np.zeros((4, 2))
+    A[0:2, 0] = A[2:4, 1] = (r1, r2)
+    act = gf.Actuation(A, [0.0, 0.0], [u_max, u_max], offset=[0.0, s, 0.0, s])
+    grip = r1 * s / (r1 * l2 - r2 * l1)
+    return TendonGripper(gf.ForceProblem(grasp, jacobian=J, actuation=act), grip, l1 * grip / r1)

@@ -1,0 +1,281 @@
+"""The actuation model in the force problem: J^T lambda = A u + C eta + tau_0 (issue 24, item 1).
+
+- An underactuated tendon gripper with a distal spring (tests/_tendon_gripper.py): its grip is
+  fixed by the mechanism, computed by hand; a load beyond it, or a tendon limit below what the
+  spring demands, is infeasible with a Farkas ray that holds.
+- Fully actuated A = I is the plain torque limits: same forces, objective, multipliers and
+  binding sets, for every method that honours an actuation.
+- A synergy matrix A = S with springs, against an independent cvxpy formulation in (lambda, u).
+- Methods that do not pose the actuation rows refuse with a clear error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import graspforce as gf
+from _random_grasps import inside_force, random_grasp
+from _tendon_gripper import tendon_gripper
+from graspforce.errors import DimensionError, InputError
+
+#: the methods that honour an actuation (each must agree with the hand computation)
+HONOUR = ("socp", "lmi", "socp_sum")
+QUADRATIC = ("socp", "lmi")
+
+
+def _load(W: float) -> np.ndarray:
+    return np.array([0.0, -W, 0.0, 0.0, 0.0, 0.0])
+
+
+# ------------------------------------------------------------------ the tendon gripper
+@pytest.mark.parametrize("method", QUADRATIC)
+@pytest.mark.parametrize("W", [0.0, 0.6, 1.2])
+def test_tendon_gripper_grip_is_the_hand_computed_one(method, W):
+    tg = tendon_gripper()
+    sol = gf.solve(tg.problem, _load(W), method=method)
+    assert sol.found, sol.info
+    np.testing.assert_allclose(sol.normal_forces, [tg.grip, tg.grip], rtol=1e-7)
+    np.testing.assert_allclose(sol.lam[[1, 4]], [W / 2, W / 2], atol=1e-7 * tg.grip)
+    assert sol.objective == pytest.approx(2 * (tg.grip**2 + W**2 / 4), rel=1e-7)
+    np.testing.assert_allclose(sol.actuator_forces, [tg.tension, tg.tension], rtol=1e-7)
+    assert sol.certificate.holds
+    res = sol.residuals()
+    assert res["equality_residual"] <= 1e-9 * tg.grip
+    assert res["actuator_violation"] == 0.0
+
+
+def test_the_grip_does_not_grow_with_the_load_of_the_sum_objective():
+    # socp_sum minimises the normal forces: the mechanism leaves it nothing to choose either
+    tg = tendon_gripper()
+    sol = gf.solve(tg.problem, _load(1.0), method="socp_sum")
+    assert sol.found, sol.info
+    assert sol.objective == pytest.approx(2 * tg.grip, rel=1e-7)
+
+
+@pytest.mark.parametrize("method", HONOUR)
+def test_a_load_beyond_the_grip_is_infeasible_with_a_ray(method):
+    tg = tendon_gripper()
+    W_max = 2 * 0.5 * tg.grip  # W / 2 <= mu n*
+    assert gf.solve(tg.problem, _load(0.95 * W_max), method=method).found
+    sol = gf.solve(tg.problem, _load(1.05 * W_max), method=method)
+    assert sol.status == "infeasible"
+    cert = sol.certificate
+    assert cert.holds and cert.infeasibility_ray is not None
+
+
+def test_a_tendon_too_weak_for_the_spring_is_infeasible_for_every_load():
+    tg = tendon_gripper(u_max=10.0)  # u* = 11.76 N > 10 N
+    assert tg.tension > 10.0
+    sol = gf.solve(tg.problem, _load(0.0))
+    assert sol.status == "infeasible"
+    cert = sol.certificate
+    assert cert.holds
+    assert np.all(cert.actuator_upper_multipliers >= 0)
+    assert cert.actuator_upper_multipliers.max() > 0  # the tendon limit is part of the proof
+
+
+def test_a_tendon_limit_at_the_spring_demand_binds():
+    tg = tendon_gripper()
+    tight = tendon_gripper(u_max=tg.tension * (1 + 1e-9))
+    sol = gf.solve(tight.problem, _load(0.5))
+    assert sol.found, sol.info
+    np.testing.assert_array_equal(sol.certificate.binding_actuators, [0, 1])
+    assert sol.certificate.binding_torques.size == 0
+    loose = gf.solve(tg.problem, _load(0.5))
+    assert loose.certificate.binding_actuators.size == 0
+
+
+def test_a_spring_that_opens_the_fingers_admits_no_grip():
+    # s > 0 makes n* < 0: the fingers would have to pull, which no contact can
+    tg = tendon_gripper(s=+0.05)
+    assert tg.grip < 0
+    sol = gf.solve(tg.problem, _load(0.0))
+    assert sol.status == "infeasible" and sol.certificate.holds
+
+
+# ------------------------------------------------------------------ A = I is torque limits
+def _fully_actuated_twin(p: gf.ForceProblem) -> gf.ForceProblem:
+    act = gf.Actuation.fully_actuated(p.torque_lower, p.torque_upper)
+    return gf.ForceProblem(p.grasp, jacobian=p.jacobian, actuation=act)
+
+
+@pytest.mark.parametrize("method", HONOUR)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_fully_actuated_equals_the_torque_limits(method, seed):
+    rg = random_grasp(seed, 4, "hard", binding=True)
+    twin = _fully_actuated_twin(rg.problem)
+    a = gf.solve(rg.problem, rg.wrench, method=method)
+    b = gf.solve(twin, rg.wrench, method=method)
+    assert a.found and b.found
+    assert b.objective == pytest.approx(a.objective, rel=1e-7)
+    np.testing.assert_allclose(b.lam, a.lam, atol=1e-6 * np.abs(a.lam).max())
+    np.testing.assert_allclose(b.actuator_forces, a.joint_torques, atol=1e-9)
+    ca, cb = a.certificate, b.certificate
+    assert ca.binding_torques.size > 0  # the case is one where limits bind
+    np.testing.assert_array_equal(cb.binding_actuators, ca.binding_torques)
+    scale = np.abs(ca.torque_upper_multipliers - ca.torque_lower_multipliers).max()
+    np.testing.assert_allclose(
+        cb.actuator_upper_multipliers - cb.actuator_lower_multipliers,
+        ca.torque_upper_multipliers - ca.torque_lower_multipliers,
+        atol=1e-5 * scale,
+    )
+    assert cb.holds
+
+
+def test_fully_actuated_infeasible_like_the_torque_limits():
+    rg = random_grasp(2, 3, "hard", binding=True)
+    k = rg.problem.n_joints
+    tight = rg.problem.with_options(torque_lower=-0.01 * np.ones(k), torque_upper=0.01 * np.ones(k))
+    sol = gf.solve(_fully_actuated_twin(tight), rg.wrench)
+    assert gf.solve(tight, rg.wrench).status == "infeasible"
+    assert sol.status == "infeasible" and sol.certificate.holds
+
+
+# ------------------------------------------------------------------ synergies A = S
+def _synergy_case(seed: int, n: int = 5, k: int = 6, p: int = 2, model: str = "hard"):
+    """A = S (k, p) synergies, springs tau_0, limits |u| <= 1.2 |u_0| + 0.1, built around a
+    lambda_0 inside the cones and u_0 in the box: feasible by construction."""
+    rng = np.random.default_rng(seed)
+    rg = random_grasp(seed, n, model)
+    base = rg.problem
+    J = rng.normal(scale=0.03, size=(base.n_vars, k))
+    S = rng.normal(size=(k, p))
+    lam0 = inside_force(rng, base)
+    u0 = rng.normal(size=p)
+    tau0 = J.T @ lam0 - S @ u0
+    hi = np.abs(u0) * 1.2 + 0.1
+    act = gf.Actuation(S, -hi, hi, offset=tau0)
+    prob = gf.ForceProblem(base.grasp, jacobian=J, actuation=act)
+    return prob, -base.G @ lam0
+
+
+def _cvxpy_actuated(p: gf.ForceProblem, g: np.ndarray):
+    """min ||W lambda||^2 s.t. G lambda = -g, exact cones, J^T lambda = A u + C eta + tau_0,
+    u_L <= u <= u_U, stated with the actuator forces u (and eta) as variables."""
+    cp = pytest.importorskip("cvxpy")
+    act = p.actuation
+    lam = cp.Variable(p.n_vars)
+    u = cp.Variable(act.n_actuators)
+    cons = [p.G @ lam == -g]
+    tau = act.matrix @ u + act.offset
+    if act.n_couplings:
+        eta = cp.Variable(act.n_couplings)
+        tau = tau + act.couplings @ eta
+    cons.append(p.jacobian.T @ lam == tau)
+    for i in range(p.n_contacts):
+        o = p.offsets[i]
+        if p.models[i] == "hard":
+            cons.append(cp.norm(lam[o + 1 : o + 3]) <= p.mu[i] * lam[o])
+        else:
+            v = cp.hstack([lam[o + 1] / p.mu[i], lam[o + 2] / p.mu[i], lam[o + 3] / p.torsion[i]])
+            cons.append(cp.norm(v) <= lam[o])
+    lo, hi = np.isfinite(act.lower), np.isfinite(act.upper)
+    if hi.any():
+        cons.append(u[np.flatnonzero(hi)] <= act.upper[hi])
+    if lo.any():
+        cons.append(u[np.flatnonzero(lo)] >= act.lower[lo])
+    prob = cp.Problem(cp.Minimize(cp.sum_squares(cp.multiply(p.weights, lam))), cons)
+    prob.solve(solver=cp.CLARABEL)
+    x = None if lam.value is None else np.array(lam.value)
+    return prob.status, x, (None if u.value is None else np.array(u.value)), prob.value
+
+
+@pytest.mark.parametrize("method", QUADRATIC)
+@pytest.mark.parametrize(("seed", "model"), [(0, "hard"), (1, "hard"), (2, "soft")])
+def test_synergies_match_cvxpy(seed, model, method):
+    prob, g = _synergy_case(seed, model=model)
+    status, lam, u, value = _cvxpy_actuated(prob, g)
+    sol = gf.solve(prob, g, method=method)
+    assert status == "optimal" and sol.found, sol.info
+    assert sol.objective == pytest.approx(value, rel=1e-6)
+    np.testing.assert_allclose(sol.lam, lam, atol=1e-4 * np.abs(lam).max())
+    np.testing.assert_allclose(sol.actuator_forces, u, atol=1e-4 * np.abs(u).max())
+    assert sol.certificate.holds
+    assert sol.residuals()["equality_residual"] <= 1e-8 * np.abs(sol.joint_torques).max()
+
+
+def test_synergy_limits_bind_and_are_named():
+    # shrink the box until the free optimum's synergy forces leave it
+    prob, g = _synergy_case(3)
+    act = prob.actuation
+    unlimited = gf.Actuation(act.matrix, [-np.inf] * 2, [np.inf] * 2, offset=act.offset)
+    free = gf.solve(prob.with_options(actuation=unlimited), g)
+    assert free.found
+    u = free.actuator_forces
+    j = int(np.argmax(np.abs(u)))
+    lo, hi = np.full(2, -np.inf), np.full(2, np.inf)
+    if u[j] > 0:
+        hi[j] = 0.7 * u[j]
+    else:
+        lo[j] = 0.7 * u[j]
+    limited = prob.with_options(actuation=gf.Actuation(act.matrix, lo, hi, offset=act.offset))
+    sol = gf.solve(limited, g)
+    status, _, _, value = _cvxpy_actuated(limited, g)
+    if sol.status == "infeasible":
+        assert status == "infeasible" and sol.certificate.holds
+        return
+    assert sol.found and status == "optimal"
+    assert sol.objective == pytest.approx(value, rel=1e-6)
+    np.testing.assert_array_equal(sol.certificate.binding_actuators, [j])
+    assert sol.actuator_forces[j] == pytest.approx(0.7 * u[j], rel=1e-6)
+
+
+# ------------------------------------------------------------------ the problem
+def test_actuation_needs_a_jacobian_of_matching_width():
+    tg = tendon_gripper()
+    p = tg.problem
+    with pytest.raises(InputError, match="needs a jacobian"):
+        gf.ForceProblem(p.grasp, actuation=p.actuation)
+    with pytest.raises(DimensionError, match="4 joint rows but the jacobian has 3"):
+        gf.ForceProblem(p.grasp, jacobian=p.jacobian[:, :3], actuation=p.actuation)
+    with pytest.raises(InputError, match=r"graspforce\.Actuation"):
+        gf.ForceProblem(p.grasp, jacobian=p.jacobian, actuation=np.eye(4))
+    with pytest.raises(InputError, match="needs a jacobian"):
+        gf.ForceProblem.from_matrices(p.G, "hard", 0.5, actuation=p.actuation)
+
+
+def test_from_matrices_and_with_options_keep_the_actuation():
+    tg = tendon_gripper()
+    p = tg.problem
+    raw = gf.ForceProblem.from_matrices(
+        p.G, "hard", 0.5, jacobian=p.jacobian, actuation=p.actuation
+    )
+    assert raw.actuation is p.actuation
+    assert p.with_options(friction_safety=1.1).actuation is p.actuation
+    a, b = gf.solve(raw, _load(1.0)), gf.solve(p, _load(1.0))
+    np.testing.assert_allclose(a.lam, b.lam, atol=1e-9)
+    with pytest.raises(ValueError):
+        p.limit_rows.matrix[0, 0] = 1.0  # immutable like the rest of the problem
+    assert gf.ForceProblem(p.grasp, jacobian=p.jacobian).limit_rows.n_rows == 4
+
+
+def test_torque_limits_with_an_actuation_are_extra_rows():
+    tg = tendon_gripper()
+    p = tg.problem
+    # the proximal joints carry l1 n* = 0.1176 N m; a structural limit of 0.1 N m forbids it
+    tau1 = 0.08 * tg.grip
+    lim = p.with_options(torque_lower=[-1.0] * 4, torque_upper=[0.1, 1.0, 0.1, 1.0])
+    sol = gf.solve(lim, _load(0.5))
+    assert tau1 > 0.1
+    assert sol.status == "infeasible" and sol.certificate.holds
+    ok = p.with_options(torque_lower=[-1.0] * 4, torque_upper=[tau1 * (1 + 1e-9), 1.0] * 2)
+    sol = gf.solve(ok, _load(0.5))
+    assert sol.found
+    np.testing.assert_array_equal(sol.certificate.binding_torques, [0, 2])
+    assert sol.residuals()["torque_violation"] <= 1e-9
+
+
+def test_no_actuation_reports_no_actuator_forces():
+    rg = random_grasp(0, 3, "hard", binding=True)
+    sol = gf.solve(rg.problem, rg.wrench)
+    assert sol.actuator_forces is None
+    assert sol.certificate.binding_actuators.size == 0
+    assert "actuator_violation" not in sol.residuals()
+
+
+@pytest.mark.parametrize("method", sorted(set(gf.methods()) - set(HONOUR) - {"realtime"}))
+def test_methods_that_do_not_pose_the_actuation_refuse_it(method):
+    tg = tendon_gripper()
+    with pytest.raises(InputError, match=f"{method!r} does not support an actuation"):
+        gf.solve(tg.problem, _load(0.5), method=method)
