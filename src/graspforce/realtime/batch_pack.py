@@ -86,12 +86,15 @@ def _grasp_contacts(grasps: list[Grasp]):
 
 
 def _torque_row_count(p: ForceProblem) -> int:
-    """q: the finite limits of joints whose W^-1 J column is nonzero (see _torque_rows)."""
-    if p.jacobian is None:
+    """q: the finite bounds of limit rows whose W^-1 R column is nonzero (see _torque_rows;
+    R = ``p.limit_rows``: the joints, and an actuation's actuator and equality rows, an
+    equality row counting twice as lower == upper)."""
+    rows = p.limit_rows
+    if not rows.n_rows:
         return 0
-    nrm = np.sqrt(np.sum((p.jacobian / p.weights[:, None]) ** 2, axis=0))
+    nrm = np.sqrt(np.sum((rows.matrix / p.weights[:, None]) ** 2, axis=0))
     live = nrm != 0.0
-    finite = np.isfinite(p.torque_upper).astype(int) + np.isfinite(p.torque_lower)
+    finite = np.isfinite(rows.upper).astype(int) + np.isfinite(rows.lower)
     return int(np.sum(finite[live]))
 
 
@@ -107,10 +110,11 @@ def _problem_parts(problems: list[ForceProblem]):
         cds.append(cd)
         softs.append(soft)
         gs.append(p.G.ravel())
-        k = p.n_joints
+        rows = p.limit_rows  # the kernel's "torque rows": joints, actuators, equalities
+        k = rows.n_rows
         if k:
-            js.append(p.jacobian.ravel())
-            tls.append(np.column_stack([p.torque_lower, p.torque_upper]))
+            js.append(rows.matrix.ravel())
+            tls.append(np.column_stack([rows.lower, rows.upper]))
         info.append((p.n_contacts, p.G.size, k, _torque_row_count(p), p.torsion_weight))
     return cds, softs, gs, js, tls, info
 

@@ -112,17 +112,24 @@ class KernelDuals:
     ``never`` stacked indices of rows 0 <= b < 0.
     """
 
-    def __init__(self, form: ConicForm, S, position, norm, up, never) -> None:
+    def __init__(
+        self, form: ConicForm, S, position, norm, up, never, sign=None, never_sign=None
+    ) -> None:
         self.form, self.problem = form, form.problem
         self.S, self.r = S, S.shape[0]
         self.position, self.norm = position, norm
         self.up, self.never = up, never
+        # -1 on the lower side of an equality pair (kernel row -a^T x <= -c): its multiplier
+        # enters the form's one equality dual with a minus sign
+        self.sign = np.ones(position.size) if sign is None else sign
+        self.never_sign = np.ones(never.size) if never_sign is None else never_sign
 
     def multipliers(self, w: np.ndarray) -> dict[str, np.ndarray]:
         """y (6,), nu_upper/nu_lower (k,) (and zero nu_min/nu_max) of kernel multipliers w."""
         duals = np.zeros(6 + self.form.n_limit_rows)
         duals[:6] = self.S.T @ w[: self.r]
-        duals[6 + self.position] = w[self.r :] / self.norm
+        # the two sides of an equality row share one position: accumulate (+upper, -lower)
+        np.add.at(duals, 6 + self.position, self.sign * w[self.r :] / self.norm)
         return self.form.multipliers(duals, 1.0)
 
     def certificate(self, g: np.ndarray, lam: np.ndarray, w: np.ndarray) -> Certificate:
@@ -147,8 +154,8 @@ class KernelDuals:
         if at_min.size == 0:
             return nu
         u = 2.0 * p.weights**2 * lam + p.G.T @ mult["y"]
-        if p.jacobian is not None:
-            u += p.jacobian @ (mult["nu_upper"] - mult["nu_lower"])
+        if p.limit_rows.n_rows:
+            u += p.limit_rows.matrix @ (mult["nu_upper"] - mult["nu_lower"])
         for i in at_min:
             o, e = p.offsets[i], p.offsets[i + 1]
             nu[i] = float(u[o:e] @ lam[o:e]) / ln[i]
@@ -167,7 +174,7 @@ class KernelDuals:
     def impossible_row_ray(self, g: np.ndarray) -> Certificate:
         """The ray nu = e_row of a torque row 0 <= b < 0 (no force satisfies it)."""
         duals = np.zeros(6 + self.form.n_limit_rows)
-        duals[6 + self.never[0]] = 1.0
+        duals[6 + self.never[0]] = self.never_sign[0]
         return self._from_ray(g, self.form.multipliers(duals, 1.0))
 
     def _from_ray(self, g: np.ndarray, mult: dict[str, np.ndarray]) -> Certificate:

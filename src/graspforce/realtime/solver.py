@@ -86,7 +86,9 @@ class KernelRows(NamedTuple):
 
     rows (q, m) unit rows a in x = W lambda; bconst (q,) = -c; position (q,) each row's index
     in the conic form's stacked limit rows; norm (q,) |W^-1 A_row| of that stored row (a =
-    W^-1 A_row / norm); never: stacked-row indices of rows 0 <= b < 0 (no force satisfies).
+    W^-1 A_row / norm); sign (q,) +1, or -1 for the lower side of an equality row (whose
+    form row is A_row lambda = b: the kernel's row is -A_row lambda <= -b); never: (stacked
+    position, sign) of rows 0 <= b < 0 (no force satisfies).
     """
 
     rows: np.ndarray
@@ -94,43 +96,63 @@ class KernelRows(NamedTuple):
     position: np.ndarray
     norm: np.ndarray
     never: np.ndarray
+    sign: np.ndarray | None = None
+    never_sign: np.ndarray | None = None
+
+
+#: the conic form's blocks the kernel takes as its rows a^T x <= c, in order (kind rank)
+_KERNEL_BLOCKS = ("torque_upper", "torque_lower", "actuator_upper", "actuator_lower")
 
 
 def _torque_rows(form: ConicForm, winv: np.ndarray) -> KernelRows:
-    """The conic form's rows A lambda <= b of "torque_upper" and "torque_lower", as the
-    kernel's rows a^T x <= c in x = W lambda: a = W^-1 A_row / n, c = b / n, n = |W^-1 A_row|
-    (unit rows keep the dual Hessian well scaled), ordered by joint, upper row first.
+    """The conic form's limit rows A lambda <= b on J^T lambda, as the kernel's rows
+    a^T x <= c in x = W lambda: a = W^-1 A_row / n, c = b / n, n = |W^-1 A_row| (unit rows
+    keep the dual Hessian well scaled).  The joints' rows ("torque_upper"/"torque_lower")
+    come first, by joint, upper row first; then an actuation's actuator rows, by actuator;
+    then each equality row A_row lambda = b as the pair A_row lambda <= b, -A_row lambda <=
+    -b (its free multiplier is the pair's difference; the dual stays bound-constrained).
 
     A row with A_row = 0 (a joint no contact moves) reads 0 <= b: always true (dropped) or,
     when b < 0, never (listed in ``never``: the problem is infeasible for every load).
     """
     m = winv.size
-    parts = []  # (joint, side 0 upper / 1 lower, stacked position, row, b)
-    for side, name in enumerate(("torque_upper", "torque_lower")):
+    parts = []  # (kind rank, index, side 0 upper / 1 lower, stacked position, row, b, sign)
+    for name in _KERNEL_BLOCKS:
         lim = form.block(name)
         if lim is None:
             continue
+        rank, side = divmod(_KERNEL_BLOCKS.index(name), 2)
         A, b, _ = lim.dense()
         start = form.limit_offset(name)
         for a in range(lim.n_rows):
-            parts.append((int(lim.index[a]), side, start + a, A[a], float(b[a])))
-    parts.sort(key=lambda t: (t[0], t[1]))
-    rows, bconst, position, norm, never = [], [], [], [], []
-    for _, _, pos, row, b in parts:
+            parts.append((rank, int(lim.index[a]), side, start + a, A[a], float(b[a]), 1.0))
+    eq = form.block("equality")
+    if eq is not None:
+        A, b, _ = eq.dense()
+        start = form.limit_offset("equality")
+        for a in range(eq.n_rows):
+            for side, sgn in ((0, 1.0), (1, -1.0)):
+                parts.append((2, int(eq.index[a]), side, start + a, sgn * A[a], sgn * b[a], sgn))
+    parts.sort(key=lambda t: (t[0], t[1], t[2]))
+    rows, bconst, position, norm, never, sign, never_sign = [], [], [], [], [], [], []
+    for _, _, _, pos, row, b, sgn in parts:
         x_row = row * winv
         n = float(np.linalg.norm(x_row))
         if n == 0.0:
             if b < 0.0:
                 never.append(pos)
+                never_sign.append(sgn)
             continue
         rows.append(x_row / n)
         bconst.append(-b / n)
         position.append(pos)
         norm.append(n)
+        sign.append(sgn)
     return KernelRows(
         np.array(rows).reshape(len(rows), m), np.array(bconst, dtype=float),
         np.array(position, dtype=np.intp), np.array(norm, dtype=float),
-        np.array(never, dtype=np.intp),
+        np.array(never, dtype=np.intp), np.array(sign, dtype=float),
+        np.array(never_sign, dtype=float),
     )  # fmt: skip
 
 
@@ -216,11 +238,6 @@ class RealtimeSolver:
                 "the realtime solver needs torsion_weight > 0 for soft contacts "
                 "(weight 0 leaves the optimum non-unique); use method='socp'"
             )
-        if p.actuation is not None:
-            raise InputError(
-                "the realtime solver does not support an actuation model (gf.Actuation) yet; "
-                "use method='socp' for this problem"
-            )
         form = ConicForm(p)  # every constraint row the kernel needs comes from the one assembly
         if form.block("max_normal") is not None:
             raise InputError(
@@ -256,10 +273,11 @@ class RealtimeSolver:
         S = (u[:, :r] / s[:r]).T  # beta = -S g
         Up = u[:, r:].T
         T = _torque_rows(form, winv)
-        k = p.n_joints
-        JT = np.ascontiguousarray(p.jacobian.T) if k else np.zeros((0, m))
-        tl = p.torque_lower if k else np.zeros(0)
-        tu = p.torque_upper if k else np.zeros(0)
+        lim = p.limit_rows  # the compiled check's rows: joints, actuators, equality rows
+        k = lim.n_rows
+        JT = np.ascontiguousarray(lim.matrix.T) if k else np.zeros((0, m))
+        tl = lim.lower if k else np.zeros(0)
+        tu = lim.upper if k else np.zeros(0)
         A = np.vstack([vt[:r], T.rows])
         bconst = np.concatenate([np.zeros(r), T.bconst])
         always_infeasible = T.never.size > 0
@@ -315,7 +333,9 @@ class RealtimeSolver:
         self.rank, self.n_torque_rows = r, q
         self._certs = wsec[K.WF.CERT].reshape((K.N_CERTS, r + q))  # the kernel's exact rays
         self._ray_data = (S, bconst, self._certs, self._has_cert)
-        self._duals = KernelDuals(form, S, T.position, T.norm, Up, T.never)  # -> Certificate
+        self._duals = KernelDuals(
+            form, S, T.position, T.norm, Up, T.never, sign=T.sign, never_sign=T.never_sign
+        )  # -> Certificate
 
     def _warm_up(self) -> None:
         """Run the kernel once (compiles on first use, then loads from numba's cache)."""

@@ -113,6 +113,9 @@ def _internal(problem: ForceProblem, basis: object) -> np.ndarray:
 class BarrierSolver(MethodSolver):
     """Bicchi's barrier (module docstring)."""
 
+    #: actuator limit rows yes (problem.limit_rows); equality rows are refused (no interior)
+    supports_actuation = True
+
     def __init__(
         self,
         problem: ForceProblem,
@@ -123,6 +126,13 @@ class BarrierSolver(MethodSolver):
         internal_basis: object = None,
     ) -> None:
         super().__init__(problem)
+        if problem.limit_rows.n_equalities:
+            # a barrier needs an interior: the equality rows (lower == upper) have none
+            raise InputError(
+                "method 'barrier' takes an actuation's actuator limits but not its equality "
+                f"rows ({problem.limit_rows.n_equalities} here: the joint torques an "
+                "underactuated mechanism cannot make); use method='socp' for this problem"
+            )
         for name, v in (("f_min", f_min), ("f_max", f_max)):
             if v is not None and (not np.isfinite(v) or v < 0):
                 raise InputError(f"barrier option {name} must be a finite number >= 0 [N]")
@@ -138,21 +148,22 @@ class BarrierSolver(MethodSolver):
         self._blocks()
 
     def _torque_rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """Normalised torque rows a_j lambda <= c_j (both sides of every finite limit)."""
+        """Normalised rows a_j lambda <= c_j (both sides of every finite limit) of the
+        problem's limit rows: torque limits, and an actuation's actuator limits."""
         p = self.problem
+        lim = p.limit_rows
         rows, rhs = [], []
-        if p.has_torque_limits:
-            for j in range(p.n_joints):
-                col = p.jacobian[:, j]
-                nrm = float(np.linalg.norm(col))
-                if nrm == 0.0:
-                    continue
-                if np.isfinite(p.torque_upper[j]):
-                    rows.append(col / nrm)
-                    rhs.append(p.torque_upper[j] / nrm)
-                if np.isfinite(p.torque_lower[j]):
-                    rows.append(-col / nrm)
-                    rhs.append(-p.torque_lower[j] / nrm)
+        for j in range(lim.n_rows):
+            col = lim.matrix[:, j]
+            nrm = float(np.linalg.norm(col))
+            if nrm == 0.0:
+                continue
+            if np.isfinite(lim.upper[j]):
+                rows.append(col / nrm)
+                rhs.append(lim.upper[j] / nrm)
+            if np.isfinite(lim.lower[j]):
+                rows.append(-col / nrm)
+                rhs.append(-lim.lower[j] / nrm)
         return np.array(rows).reshape(-1, p.n_vars), np.array(rhs)
 
     # ----------------------------------------------------------------- the cost

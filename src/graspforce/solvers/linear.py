@@ -4,6 +4,7 @@
     subject to  G lambda = -g                                (eq. 1)
                 lambda_i in the polyhedral cone of contact i (eqs. 21-23)
                 tau_L <= J^T lambda <= tau_U                 (eq. 4)
+                actuator limits, J_N^T lambda = N^T tau_0    (an actuation, if any)
                 l_n,i >= max(0, f_min,i)                     (eq. 8 and the margin)
 
 The paper's LP objective c^T gamma is left open there; the sum of normal forces is used
@@ -36,8 +37,9 @@ paper's cylinder grasp with the face form: 33-83 instead of 100-173 iterations, 
 faster).  When the
 reference LP has no optimal basis (torque limits or f_min exclude it), every solve is a
 cold start, and so is a run that the warm start leaves undecided (neither optimal nor
-infeasible: seen as HiGHS status "Unknown" on some infeasible loads).  The answer is
-moved onto the equilibrium plane exactly (lambda <- lambda - G^+(G lambda + g)).
+infeasible: seen as HiGHS status "Unknown" on some infeasible loads), and so is every solve
+of a problem whose actuation has equality rows (the reference force would break them).
+The answer is moved onto the equilibrium plane exactly (lambda <- lambda - G^+(G lambda + g)).
 
 Certificate.  HiGHS's row duals give y (equilibrium) and the limit rows' multipliers; the cone
 duals are the stationarity residual z = c - G^T y - A_lim^T nu in lambda (c = e_n per
@@ -199,6 +201,7 @@ class LinearSolver(MethodSolver):
     """
 
     quadratic = False
+    supports_actuation = True  # actuator rows are limit rows; equality rows are HiGHS equalities
 
     def __init__(
         self, problem: ForceProblem, segments: int = 10, time_limit: float | None = None
@@ -232,6 +235,8 @@ class LinearSolver(MethodSolver):
         A lambda <= b (f_min rows then ask t >= f_min; if no t fits, there is no reference).
         """
         p, form = self.problem, self.form
+        if form.n_equality_rows:
+            return None  # t e_n does not meet the mechanism's equality rows: cold starts
         lam = np.zeros(p.n_vars)
         lam[p.normal_index] = 1.0
         t = 1.0
@@ -254,7 +259,10 @@ class LinearSolver(MethodSolver):
         p, h, r = self.problem, self._highs, self._rows
         sigma = load_scale(p, g)
         sigma = sigma if sigma > 0 else 1.0
-        lower = np.concatenate([-g, np.full(r.limits, -_INF)]) / sigma
+        # the first n_equality_rows limit rows are equalities (actuation), the rest "<= b"
+        e = self.form.n_equality_rows
+        lim_lower = np.concatenate([self.form.limit_b[:e], np.full(r.limits - e, -_INF)])
+        lower = np.concatenate([-g, lim_lower]) / sigma
         upper = np.concatenate([-g, self.form.limit_b]) / sigma
         h.changeRowsBounds(r.total, r.all, lower, upper)
         for warm in (True, False) if self._basis is not None else (False,):
@@ -316,9 +324,7 @@ class LinearSolver(MethodSolver):
         for sign in (1.0, -1.0):
             mult = self.form.multipliers(sign * ray, 1.0)
             z = self._stationary_z(mult)
-            cert = Certificate.from_ray(
-                self.problem, g, cone_duals=self._into_dual_cone(z), **mult
-            )
+            cert = Certificate.from_ray(self.problem, g, cone_duals=self._into_dual_cone(z), **mult)
             if best is None or cert.dual_residual < best.dual_residual:
                 best = cert
         return best
@@ -338,11 +344,12 @@ class LinearSolver(MethodSolver):
         return out
 
     def _stationary_z(self, mult: dict[str, np.ndarray]) -> np.ndarray:
-        """G^T y + J (nu_U - nu_L) - E^T nu_f + E^T nu_x (the z of a Farkas ray)."""
+        """G^T y + R (nu_U - nu_L) - E^T nu_f + E^T nu_x (the z of a Farkas ray; R the
+        problem's limit rows: joints, actuators, equality rows)."""
         p = self.problem
         z = p.G.T @ mult["y"]
-        if p.jacobian is not None:
-            z = z + p.jacobian @ (mult["nu_upper"] - mult["nu_lower"])
+        if p.limit_rows.n_rows:
+            z = z + p.limit_rows.matrix @ (mult["nu_upper"] - mult["nu_lower"])
         z[p.normal_index] += mult["nu_max"] - mult["nu_min"]
         return z
 

@@ -6,6 +6,9 @@ Size limit: the null-space basis is dense, m (m - 6) numbers, so problems with m
     lambda(gamma) = -G^+ g + N(G) gamma                          (eq. 11)     [N, N m]
     minimise      ||W lambda(gamma)||^2   (= gamma^T gamma + const. for W = I) [N^2]
     subject to    friction per contact, tau_L <= J^T lambda <= tau_U, l_n >= f_min
+                  (an actuation: its actuator rows as limit rows, and its equality rows
+                  J_N^T lambda = N^T tau_0 met exactly by taking gamma in null([G; J_N^T])
+                  and lambda_0 the least-norm solution of both)
 
 solved by a general NLP method from gamma = 0 as in the paper, equilibrium holding by
 construction.  ``algorithm="interior-point"`` (the default): the primal-dual interior-point
@@ -83,6 +86,7 @@ from scipy.optimize import minimize
 
 from ..core.checks import check_int
 from ..core.conic_form import ConicForm, load_scale
+from ..core.grasp import null_space_basis
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
 from ..errors import InputError
@@ -156,6 +160,20 @@ def _multiplier_estimate(C: np.ndarray, grad: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(C.T, grad, rcond=None)[0]
 
 
+def _affine_part(p: ForceProblem, form: ConicForm):
+    """(null-space basis (m, d), affine data or None) of the equalities on lambda.
+
+    Without equality rows: N(G) and None.  With an actuation's equality rows E lambda = b
+    (the conic form's scaled J_N^T rows): the orthonormal basis of null(M), M = [G; E], and
+    (M, M^+, b), so that lambda = lambda_0 + N gamma meets both for every gamma.
+    """
+    eq = form.block("equality")
+    if eq is None:
+        return p.null_space, None
+    M = np.vstack([p.G, eq.A.toarray()])
+    return null_space_basis(M), (M, np.linalg.pinv(M, rcond=1e-12), eq.b.copy())
+
+
 @register("nonlinear")
 class NonlinearSolver(MethodSolver):
     """Eq. 12 by an interior-point NLP (or SLSQP) with the smoothed cone; see the module.
@@ -167,6 +185,8 @@ class NonlinearSolver(MethodSolver):
     re-runs from its own last point, with a fresh quasi-Newton matrix, while the polish cannot
     certify the answer; default 3).
     """
+
+    supports_actuation = True  # actuator rows are limit rows; equality rows join G
 
     def __init__(
         self,
@@ -206,16 +226,23 @@ class NonlinearSolver(MethodSolver):
             )
         self.algorithm = algorithm
         p = problem
+        self._form = form = ConicForm(p)
+        # an actuation's equality rows J_N^T lambda = b join the equilibrium: gamma then
+        # moves lambda in null([G; J_N^T]) (see _affine_part)
+        null0, self._affine = _affine_part(p, form)
         # per-component cone scaling x = D lambda
         self._D = scale = p.cone_scaling.copy()
         # gamma's basis N of null(G): orthonormal in the cone-scaled x, not in lambda (see
         # the module docstring, "Coordinates"); gamma = 0 is still the paper's start
-        _, R = np.linalg.qr(scale[:, None] * p.null_space)
-        N = np.linalg.solve(R.T, p.null_space.T).T  # p.null_space @ inv(R)
+        if null0.shape[1]:
+            _, R = np.linalg.qr(scale[:, None] * null0)
+            N = np.linalg.solve(R.T, null0.T).T  # null0 @ inv(R)
+        else:  # the constraints' equalities fix lambda: nothing to choose
+            N = null0
         self._N = N
         self._d = N.shape[1]
         self._B = scale[:, None] * N  # x = D lambda0 + B gamma, B^T B = I
-        self._B0 = scale[:, None] * p.null_space  # phase 1 keeps the lambda-orthonormal basis
+        self._B0 = scale[:, None] * null0  # phase 1 keeps the lambda-orthonormal basis
         self._ni = p.normal_index
         tan = np.ones(p.n_vars, dtype=bool)
         tan[self._ni] = False
@@ -230,13 +257,15 @@ class NonlinearSolver(MethodSolver):
         self._Q = N.T @ (w2[:, None] * N)
         self._NW = N.T * w2  # (d, m): q = NW @ lambda0
         # linear rows a^T lambda >= b, mapped to gamma per load: the conic form's limits
-        # (torque rows scaled to unit 1-norm, f_min, f_max) as -A lambda >= -b
-        self._form = form = ConicForm(p)
-        self._L = -form.limit_A.toarray()
-        self._Lb = -form.limit_b
+        # (torque rows scaled to unit 1-norm, f_min, f_max) as -A lambda >= -b; the
+        # equality rows (first in the form) are met by lambda's affine part instead
+        e = form.n_equality_rows
+        self._L = -form.limit_A[e:].toarray()
+        self._Lb = -form.limit_b[e:]
         self._LN = self._L @ N
-        self._LN0 = self._L @ p.null_space
-        self._nlp = ConeNLP(self._B, self._ni, owner, self._Q, self._LN)
+        self._LN0 = self._L @ null0
+        # (no NLP when the equalities fix lambda: _fixed answers)
+        self._nlp = ConeNLP(self._B, self._ni, owner, self._Q, self._LN) if self._d else None
         self._farkas = FarkasRay(p)  # the infeasibility certificate, set up on first use
         if algorithm == "interior-point" and self.polish:
             from ._ipm_kernel import ensure_compiled  # numba: only when nonlinear is used
@@ -244,6 +273,29 @@ class NonlinearSolver(MethodSolver):
             ensure_compiled()  # set-up, not the first solve, loads the compiled loop
 
     # ------------------------------------------------------------------ pieces
+    def _particular(self, g: np.ndarray) -> np.ndarray | None:
+        """lambda_0 with G lambda_0 = -g (and J_N^T lambda_0 = b with an actuation), the
+        least-norm one; None when the equalities together have no solution."""
+        if self._affine is None:
+            return -(self.problem.pinv @ g)
+        M, M_pinv, b = self._affine
+        rhs = np.concatenate([-g, b])
+        lam = M_pinv @ rhs
+        scale = max(float(np.abs(rhs).max()), 1e-300)
+        if np.abs(M @ lam - rhs).max() > 1e-9 * scale:
+            return None
+        return lam
+
+    def _fixed(self, g: np.ndarray, lam: np.ndarray) -> RawResult:
+        """The equalities leave one lambda: optimal when it meets every exact constraint
+        (its certificate holds), else infeasible by the conic form's Farkas ray."""
+        cert = Certificate.from_primal(self.problem, g, lam)
+        info: dict[str, Any] = {"formulation": "lambda fixed by the equality rows"}
+        if cert.holds:
+            return lam, "optimal", 0, info, cert
+        info["reason"] = "the one lambda the equality rows leave breaks a cone or limit"
+        return self._infeasible(g, 0, info)
+
     def _cone(self, x: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
         """Smoothed margins c (n_c,) and the radius r per contact for x = D lambda."""
         sq = np.where(self._tan, x * x, 0.0)
@@ -261,9 +313,15 @@ class NonlinearSolver(MethodSolver):
             lam = np.zeros(p.n_vars)
             cert = Certificate.from_multipliers(p, g, lam, np.zeros(6))
             return lam, "optimal", 0, {"formulation": "zero load"}, cert
-        lam0_full = -(p.pinv @ g)
+        lam0_full = self._particular(g)
+        if lam0_full is None:
+            info0 = {"reason": "no contact forces meet the equilibrium and the mechanism's "
+                               "equality rows together"}  # fmt: skip
+            return self._infeasible(g, 0, info0)
         s = max(float(np.abs(lam0_full).max()), float(p.min_normal.max()), 0.0)
         s = s if s > 0 else 1.0
+        if self._d == 0:
+            return self._fixed(g, lam0_full)
         lam0 = lam0_full / s
         x0 = self._D * lam0
         B, Q = self._B, self._Q

@@ -31,6 +31,8 @@ _OPTIONS = ("max_iter", "fallback")
 class RealtimeMethod(MethodSolver):
     """Registry entry for the real-time solver (compiled kernel, numba)."""
 
+    supports_actuation = True  # the kernel takes the effective limit rows (problem.limit_rows)
+
     def __init__(self, problem: ForceProblem, **options: Any) -> None:
         super().__init__(problem, **options)
         unknown = sorted(set(options) - set(_OPTIONS))

@@ -87,18 +87,21 @@ def dual_rows(problem: ForceProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray
     u, s, vt = np.linalg.svd(p.G * winv)
     r = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
     rows, rhs = [vt[:r]], []
-    if p.jacobian is not None:
-        Js = p.jacobian * winv[:, None]
+    lim = p.limit_rows  # torque rows, and an actuation's actuator and equality rows
+    if lim.n_rows:
+        Js = lim.matrix * winv[:, None]
         for j in range(Js.shape[1]):
             nrm = float(np.linalg.norm(Js[:, j]))
             if nrm == 0.0:
                 continue  # tau_j = 0 always; handled by the feasibility pre-check
-            if np.isfinite(p.torque_upper[j]):
+            # an equality row (lower == upper) gives both rows: its multiplier is their
+            # difference, and the network's dual stays bound-constrained
+            if np.isfinite(lim.upper[j]):
                 rows.append(Js[:, j][None, :] / nrm)
-                rhs.append(p.torque_upper[j] / nrm)
-            if np.isfinite(p.torque_lower[j]):
+                rhs.append(lim.upper[j] / nrm)
+            if np.isfinite(lim.lower[j]):
                 rows.append(-Js[:, j][None, :] / nrm)
-                rhs.append(-p.torque_lower[j] / nrm)
+                rhs.append(-lim.lower[j] / nrm)
     S = (u[:, :r] / s[:r]).T
     return np.vstack(rows), S, np.array(rhs, dtype=float), r
 
@@ -135,6 +138,8 @@ class RnnSolver(MethodSolver):
     the network's time constant, 1e9), ``max_evals`` (vector-field evaluations, 50000),
     ``rtol`` / ``atol`` (integrator error control, atol relative to the force scale, 1e-8 /
     1e-12) and ``integrator`` (a ``solve_ivp`` method, "LSODA")."""
+
+    supports_actuation = True  # its rows are problem.limit_rows (dual_rows)
 
     def __init__(
         self,
