@@ -333,3 +333,51 @@ def test_solve_many_compiles_members_with_an_actuation():
         if ref.found:
             assert res.objective[i] == pytest.approx(ref.objective, rel=1e-7)
             np.testing.assert_allclose(res.forces[i], ref.lam, atol=1e-5 * np.abs(ref.lam).max())
+
+
+# ------------------------------------------------------------------ the analysis layer
+def test_capacity_of_the_tendon_gripper_is_its_friction_on_the_fixed_grip():
+    tg = tendon_gripper()
+    cap = gf.analysis.capacity(tg.problem, (0, -1, 0))
+    assert cap.status == "optimal"
+    assert cap.scale == pytest.approx(2 * 0.5 * tg.grip, rel=1e-8)  # W / 2 = mu n*
+    assert cap.sliding == (0, 1) and cap.binding_actuators == ()
+    tight = tendon_gripper(u_max=tg.tension * (1 + 1e-9))
+    cap = gf.analysis.capacity(tight.problem, (0, -1, 0))
+    assert cap.binding_actuators == ((0, "upper"), (1, "upper"))
+
+
+@pytest.mark.parametrize("direction", [(1, 0, 0), (0, 1, 0, 0, 0, 0.01), (0, 0, 1)])
+def test_capacity_fully_actuated_equals_the_torque_limits(direction):
+    rg = random_grasp(1, 4, "hard", binding=True)
+    a = gf.analysis.capacity(rg.problem, direction, base=rg.wrench)
+    b = gf.analysis.capacity(_fully_actuated_twin(rg.problem), direction, base=rg.wrench)
+    assert a.status == b.status
+    if a.status == "optimal":
+        assert b.scale == pytest.approx(a.scale, rel=1e-7)
+        assert b.binding_actuators == a.binding_torques
+
+
+def test_an_underactuated_hand_controls_fewer_internal_forces():
+    prob, _ = _synergy_case(0)  # 6 joints, 2 synergies, 5 hard contacts: null(G) is 9-D
+    plain = gf.ForceProblem(prob.grasp, jacobian=prob.jacobian)
+    act = prob.actuation
+    full = plain.with_options(actuation=gf.Actuation(np.eye(6), [-1] * 6, [1] * 6))
+    c = gf.analysis.controllable_internal_forces
+    basis = {name: c(q, 1e4, 10.0) for name, q in (("joints", plain), ("A=I", full),
+                                                     ("A=S", prob))}  # fmt: skip
+    assert basis["joints"].shape[1] == 6 and basis["A=I"].shape[1] == 6
+    assert basis["A=S"].shape[1] == act.n_actuators == 2
+    # the synergies' internal forces are among the joints' ones
+    B = basis["joints"]
+    np.testing.assert_allclose(B @ (B.T @ basis["A=S"]), basis["A=S"], atol=1e-9)
+
+
+def test_gradients_and_robustness_refuse_an_actuation():
+    tg = tendon_gripper()
+    with pytest.raises(InputError, match="gradients does not support an actuation"):
+        gf.analysis.gradients(tg.problem, _load(0.5))
+    from graspforce.robustness.perturb import GraspModel
+
+    with pytest.raises(InputError, match="robustness does not support an actuation"):
+        GraspModel("gripper", tg.problem, _load(0.5), None)

@@ -21,7 +21,10 @@ of A and solves again (:class:`CapacitySolver`).
 What limits the grasp at t*: the constraints with a nonzero multiplier and a zero slack
 (interior-point duals are close to strictly complementary): contacts ``sliding`` (on their
 cone's surface), ``released`` (normal force at its minimum, 0 or f_min), ``saturated`` (at
-max_normal), and ``binding_torques`` (joint index, "lower" | "upper").  Indices are 0-based.
+max_normal), ``binding_torques`` (joint index, "lower" | "upper") and, with an actuation
+(:class:`graspforce.Actuation`), ``binding_actuators`` (actuator index, side).  Indices are
+0-based.  An actuation's equality rows (the torques the mechanism cannot make) join the
+equilibrium's zero cone, as in every conic solve (:mod:`graspforce.core.conic_form`).
 """
 
 from __future__ import annotations
@@ -76,6 +79,8 @@ class Capacity:
     released: tuple[int, ...] = ()
     saturated: tuple[int, ...] = ()
     binding_torques: tuple[tuple[int, str], ...] = ()
+    #: with an actuation: (actuator index, "lower" | "upper") of the actuators at a limit
+    binding_actuators: tuple[tuple[int, str], ...] = ()
     solve_time: float = float("nan")
     iterations: int = 0
     info: dict[str, Any] = field(default_factory=dict)
@@ -171,14 +176,17 @@ class CapacitySolver:
         self._sigma = float(finite.max()) if finite.size and finite.max() > 0 else 1.0
         self._b = b / self._sigma
         self._n_ineq, self._r = n_ineq, r
-        cones = list(rows.cones)
         import clarabel
 
-        cones[0] = clarabel.ZeroConeT(r)
-        if n_ineq:
-            cones[1] = clarabel.NonnegativeConeT(n_ineq + 1)
-        else:
-            cones.insert(1, clarabel.NonnegativeConeT(1))
+        # [r equilibrium rows; e equality rows] are the zero cone, the other limit rows and
+        # t >= 0 the nonnegative one, then the friction cones (rows.cones after its linear)
+        e = _n_equality_rows(rows)
+        n_lin = 2 if n_ineq > e else 1
+        cones = [
+            clarabel.ZeroConeT(r + e),
+            clarabel.NonnegativeConeT(n_ineq - e + 1),
+            *rows.cones[n_lin:],
+        ]
         q = np.zeros(m + 1)
         q[m] = -1.0
         self._solver = new_solver(
@@ -306,6 +314,10 @@ class CapacitySolver:
 
         up, lo = binding("torque_upper"), binding("torque_lower")
         out.binding_torques = tuple(sorted([(j, "upper") for j in up] + [(j, "lower") for j in lo]))
+        up, lo = binding("actuator_upper"), binding("actuator_lower")
+        out.binding_actuators = tuple(
+            sorted([(j, "upper") for j in up] + [(j, "lower") for j in lo])
+        )
         out.saturated = tuple(binding("max_normal"))
         floor = set(binding("min_normal"))
         margins = p.cone_margins(lam)
@@ -319,6 +331,15 @@ class CapacitySolver:
             elif on_cone:
                 sliding.append(i)
         out.sliding, out.released = tuple(sliding), tuple(released)
+
+
+def _n_equality_rows(rows: Any) -> int:
+    """The number of equality rows at the top of the conic form's limit rows (0 or the
+    "equality" block's size)."""
+    if "equality" not in rows.blocks:
+        return 0
+    sl, _ = rows.blocks["equality"]
+    return sl.stop - sl.start
 
 
 def capacity_sensitivity(cap: Capacity) -> dict[str, np.ndarray]:

@@ -21,7 +21,10 @@ grasp centre to contact displacements, K_s the contact stiffness and K_q the joi
       P = (I - K_c G^T (G K_c G^T)^+ G) K_c J                 (m, k)
 
   and range(P) (inside null(G)) is the subspace of internal forces the joints can change;
-  the full null space of G is generally larger (``controllable_internal_forces``).
+  the full null space of G is generally larger (``controllable_internal_forces``).  With an
+  actuation (:class:`graspforce.Actuation`, tau = A u + tau_0) the actuators move the joint
+  references by delta q_r = K_q^-1 A delta u, and the controllable internal forces are
+  range(P K_q^-1 A): fewer for an underactuated hand (SynGrasp: P S for synergies S).
 
 Parametrisation of the stiffnesses (:func:`contact_stiffness`): per contact a normal k_n
 [N/m], a tangential k_t [N/m] (both tangent axes) and, for soft contacts, a torsional
@@ -113,7 +116,24 @@ def compliance(problem: ForceProblem, contact: object, joint: object) -> Complia
     G = p.G
     KG = G @ Kc @ G.T
     P = (np.eye(m) - Kc @ G.T @ np.linalg.pinv(KG, rcond=1e-10, hermitian=True) @ G) @ Kc @ J
-    return Compliance(Kc, 0.5 * (KG + KG.T), P, _range(P), p.null_space.copy())
+    return Compliance(Kc, 0.5 * (KG + KG.T), P, _range(_commanded(p, P, Kq)), p.null_space.copy())
+
+
+def _commanded(p: ForceProblem, P: np.ndarray, Kq: np.ndarray) -> np.ndarray:
+    """The map from what the hand commands to delta lambda: P (m, k) for joint references,
+    or with an actuation P K_q^-1 A (m, p): an actuator force change delta u moves the joint
+    references by K_q^-1 A delta u, so an underactuated hand (p < k) controls fewer internal
+    forces (SynGrasp's synergies: P S).  Rigid couplings would constrain the joint motion
+    itself, which this linear model does not pose: refused."""
+    act = p.actuation
+    if act is None:
+        return P
+    if act.n_couplings:
+        raise InputError(
+            "compliance does not model an actuation's rigid couplings (C) yet; "
+            f"this one has {act.n_couplings}"
+        )
+    return P @ np.linalg.solve(Kq, act.matrix)
 
 
 def _range(P: np.ndarray) -> np.ndarray:

@@ -334,6 +334,12 @@ def gradients(
         raise InputError(f"wrt must be a non-empty subset of {WRT}, got {wrt!r}")
     if not isinstance(problem, ForceProblem):
         raise InputError(f"problem must be a ForceProblem, got {type(problem).__name__}")
+    if problem.actuation is not None:
+        # the KKT system below has rows for the joints' torque limits only
+        raise InputError(
+            "gradients does not support an actuation model (gf.Actuation) yet: its KKT "
+            "system has the torque-limit rows only; give the problem torque limits instead"
+        )
     g = problem.check_wrench(wrench)
     sol = solve(problem, g, method="socp") if solution is None else solution
     if not sol.found or sol.certificate is None:
