@@ -142,19 +142,25 @@ def test_fully_actuated_infeasible_like_the_torque_limits():
 
 
 # ------------------------------------------------------------------ synergies A = S
-def _synergy_case(seed: int, n: int = 5, k: int = 6, p: int = 2, model: str = "hard"):
-    """A = S (k, p) synergies, springs tau_0, limits |u| <= 1.2 |u_0| + 0.1, built around a
-    lambda_0 inside the cones and u_0 in the box: feasible by construction."""
+def _synergy_case(
+    seed: int, n: int = 5, k: int = 6, p: int = 2, model: str = "hard", couplings: int = 0
+):
+    """A = S (k, p) synergies, r rigid couplings C (k, r), springs tau_0, limits
+    |u| <= 1.2 |u_0| + 0.1, built around a lambda_0 inside the cones, u_0 in the box and any
+    eta_0: tau_0 = J^T lambda_0 - S u_0 - C eta_0, feasible by construction."""
     rng = np.random.default_rng(seed)
     rg = random_grasp(seed, n, model)
     base = rg.problem
     J = rng.normal(scale=0.03, size=(base.n_vars, k))
     S = rng.normal(size=(k, p))
+    C = rng.normal(size=(k, couplings)) if couplings else None
     lam0 = inside_force(rng, base)
     u0 = rng.normal(size=p)
     tau0 = J.T @ lam0 - S @ u0
+    if C is not None:
+        tau0 -= C @ rng.normal(size=couplings)
     hi = np.abs(u0) * 1.2 + 0.1
-    act = gf.Actuation(S, -hi, hi, offset=tau0)
+    act = gf.Actuation(S, -hi, hi, couplings=C, offset=tau0)
     prob = gf.ForceProblem(base.grasp, jacobian=J, actuation=act)
     return prob, -base.G @ lam0
 
@@ -191,11 +197,14 @@ def _cvxpy_actuated(p: gf.ForceProblem, g: np.ndarray):
 
 
 @pytest.mark.parametrize("method", QUADRATIC)
-@pytest.mark.parametrize(("seed", "model"), [(0, "hard"), (1, "hard"), (2, "soft")])
-def test_synergies_match_cvxpy(seed, model, method):
+@pytest.mark.parametrize(
+    ("seed", "model", "couplings"), [(0, "hard", 0), (1, "hard", 0), (2, "soft", 0), (4, "hard", 2)]
+)
+def test_synergies_match_cvxpy(seed, model, couplings, method):
     if method == "rnn" and model == "soft":
         pytest.skip("rnn spends its evaluation budget on this soft case (50000 evaluations)")
-    prob, g = _synergy_case(seed, model=model)
+    prob, g = _synergy_case(seed, model=model, couplings=couplings)
+    assert prob.actuation.n_couplings == couplings
     status, lam, u, value = _cvxpy_actuated(prob, g)
     sol = gf.solve(prob, g, method=method)
     assert status == "optimal" and sol.found, sol.info
@@ -230,6 +239,38 @@ def test_synergy_limits_bind_and_are_named():
     assert sol.objective == pytest.approx(value, rel=1e-6)
     np.testing.assert_array_equal(sol.certificate.binding_actuators, [j])
     assert sol.actuator_forces[j] == pytest.approx(0.7 * u[j], rel=1e-6)
+
+
+def test_the_certificate_checks_the_actuation_rows():
+    tg = tendon_gripper()
+    g = _load(0.6)
+    sol = gf.solve(tg.problem, g)
+    cert = sol.certificate
+    assert cert.holds and cert.equality_multipliers.size == 2
+    k = tg.problem.n_joints
+    eq = cert.equality_multipliers
+    up = np.concatenate([cert.torque_upper_multipliers, cert.actuator_upper_multipliers,
+                         np.maximum(eq, 0)])  # fmt: skip
+    lo = np.concatenate([cert.torque_lower_multipliers, cert.actuator_lower_multipliers,
+                         np.maximum(-eq, 0)])  # fmt: skip
+    again = gf.Certificate.from_multipliers(tg.problem, g, sol.lam, cert.equilibrium_multipliers,
+                                            lo, up)  # fmt: skip
+    assert again.holds
+    up[k + 2 :], lo[k + 2 :] = 0.0, 0.0  # without the equality rows' multipliers: no proof
+    wrong = gf.Certificate.from_multipliers(tg.problem, g, sol.lam, cert.equilibrium_multipliers,
+                                            lo, up)  # fmt: skip
+    assert not wrong.holds and max(wrong.dual_residual, wrong.duality_gap) > 1e-3
+    # a squeeze 1 % harder keeps the object's equilibrium but not the mechanism's
+    squeezed = sol.lam.copy()
+    squeezed[[0, 3]] *= 1.01
+    bad = gf.Certificate.from_primal(tg.problem, g, squeezed)
+    assert not bad.holds and bad.primal_residual > 1e-4
+    off = gf.Solution(tg.problem, g, squeezed, "optimal", "test")
+    assert not off.check()
+    assert off.residuals()["equality_residual"] == pytest.approx(
+        np.abs(tg.problem.limit_rows.excess(squeezed)).max()
+    )
+    assert off.residuals()["equality_residual"] > 1e-4
 
 
 # ------------------------------------------------------------------ the problem

@@ -149,8 +149,10 @@ class Certificate:
     ) -> Certificate:
         """The certificate of the primal answer ``forces`` (m,) for the load ``wrench`` (6,).
 
-        y (6,), nu_lower/nu_upper (k,), nu_min/nu_max (n_c,) follow the module docstring's
-        Lagrangian (None = zeros; entries of absent limits are ignored).  ``objective`` is
+        y (6,), nu_lower/nu_upper (n,) over ``problem.limit_rows`` (the k joints without an
+        actuation; joints, actuators, equality rows with one), nu_min/nu_max (n_c,) follow
+        the module docstring's Lagrangian (None = zeros; entries of absent limits are
+        ignored).  ``objective`` is
         "quadratic" (||W lambda||^2) or "sum" (sum of normal forces).  ``cone_duals``: the
         solver's own z in K* (e.g. F^T w with w >= 0 for polyhedral cones); then the dual
         residual is its distance from the stationarity z instead of the distance of that z
