@@ -30,7 +30,7 @@ def test_get_solver_new_each_call_and_no_state_on_data():
     assert gf.get_solver(p, "socp") is not gf.get_solver(p, "socp")
     gf.solve(p, G_LOAD)
     gf.solve(grasp, G_LOAD)
-    derived = {"normal_index", "weights", "_pinv_rank", "cone_scaling", "joint_scale"}
+    derived = {"normal_index", "weights", "_pinv_rank", "cone_scaling", "joint_scale", "limit_rows"}
     assert (set(vars(p)) - before[0]) <= derived  # cached_property values only
     assert not any("solver" in k or "problem" in k for k in set(vars(grasp)) - before[1])
 
