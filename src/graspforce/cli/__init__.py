@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import GraspForceError
+from .safe_text import terminal_safe
 
 __all__ = ["main"]
 
@@ -47,6 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # command not part of this build
             raise
         p = module.add_parser(sub)
+        p.add_argument(
+            "-q", "--quiet", action="store_true", help="no status lines on stderr while it works"
+        )
         p.set_defaults(_run=module.run)
     return parser
 
@@ -55,6 +59,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from ..threads import limit_blas_threads
+    from .common import set_quiet
+
+    set_quiet(args.quiet)
 
     limit_blas_threads(1)
     try:
@@ -62,7 +69,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
         return code
     except GraspForceError as e:
-        print(f"graspforce {args.command}: error: {e}", file=sys.stderr)
+        # one line, whatever user text the message quotes (names, paths, keys)
+        print(f"graspforce {args.command}: error: {terminal_safe(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

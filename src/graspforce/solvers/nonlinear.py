@@ -108,7 +108,7 @@ _ALGORITHMS = ("interior-point", "slsqp")
 #: the interior-point runs' smoothings (relative to s, tried in turn while the polish cannot
 #: certify) and tolerance: a run only has to find the active set, the polish then solves
 #: the exact problem and the check certifies it
-_IPM_EPS = (1e-3, 1e-4, 1e-5)
+_IPM_EPS = (1e-3, 1e-4, 1e-5, 1e-7)
 _IPM_TOL = 1e-7
 _IPM_MAX_ITER = 200
 
@@ -187,6 +187,7 @@ class NonlinearSolver(MethodSolver):
     """
 
     supports_actuation = True  # actuator rows are limit rows; equality rows join G
+    farkas_fallback = True  # an undecided answer asks the conic form's alternative (base.py)
 
     def __init__(
         self,
@@ -475,6 +476,7 @@ class NonlinearSolver(MethodSolver):
         """Phase 1 found no feasible point: "infeasible" only with a Farkas ray that holds
         (Clarabel's, from the conic form: solvers/farkas.py), else "numerical_error"."""
         verdict, cert = self._farkas(g)
+        info["farkas"] = verdict  # asked once: the base class's fallback need not ask again
         if cert is not None and cert.holds:
             info["certificate"] = "Farkas ray of the conic form (Clarabel)"
             return None, "infeasible", iterations, info, cert
@@ -717,7 +719,13 @@ class NonlinearSolver(MethodSolver):
             else:
                 if apex is not None:
                     return apex
-                break
+                # the step's multipliers are the poor part when the KKT matrix is nearly
+                # singular (cond ~1e12 at an optimum pinned by as many active constraints as
+                # unknowns, just inside a grasp's capacity): take the full primal step with
+                # the least-squares multipliers there, if that lowers the residual
+                t, trial = 1.0, kkt(gm + step[:d], y, True)
+                if isinstance(trial, int) or not np.linalg.norm(trial[0]) < norm:
+                    break
             gm, y = gm + t * step[:d], trial[3]
             r, C, HL = trial[0], trial[1], trial[2]
             norm = float(np.linalg.norm(r))
