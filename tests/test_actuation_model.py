@@ -76,3 +76,13 @@ def test_jacobian_of_the_wrong_width_is_refused():
     act = Actuation(np.eye(3), [-1] * 3, [1] * 3)
     with pytest.raises(DimensionError, match="3 joint rows"):
         act.limit_rows(np.ones((6, 2)))
+
+
+def test_columns_of_very_different_units_are_not_dependent():
+    # a tendon's moment arm [m] beside a motor's gear ratio: 1e-6 next to 1e6 is a unit choice
+    A = np.diag([1e-6, 1e6])
+    act = Actuation(A, [-1, -1], [1, 1])
+    tau = np.array([3e-6, 5e6])
+    np.testing.assert_allclose(act.actuator_forces(tau), [3.0, 5.0], rtol=1e-12)
+    with pytest.raises(InputError, match="zero column"):
+        Actuation(np.array([[1.0, 0.0], [0.0, 0.0], [0.0, 0.0]]), [-1, -1], [1, 1])

@@ -153,8 +153,9 @@ class Actuation:
 def _reduce(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(Q = M^+ (p + r, k), N (k, k - p - r) orthonormal basis of null(M^T)).
 
-    Refuses an M whose columns are dependent (smallest singular value below RANK_RTOL times
-    the largest), naming how many directions are redundant.
+    Refuses an M whose columns, each scaled to unit length (units differ per actuator), are
+    dependent (smallest singular value below RANK_RTOL times the largest), or that has a zero
+    column (an actuator that moves no joint), naming the rank.
     """
     k, n = M.shape
     if n > k:
@@ -162,15 +163,19 @@ def _reduce(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             f"the actuation has {n} actuators and couplings for {k} joints: more than the "
             "joints can take independently (redundant actuation is not supported)"
         )
-    u, s, vt = np.linalg.svd(M, full_matrices=True)
+    # the rank test on unit columns: a tendon's moment arms [m] beside a motor's gear ratio
+    # (1e-2 next to 1e2) are not "nearly dependent"; M^+ = diag(1/c) (M diag(1/c))^+
+    c = np.linalg.norm(M, axis=0)
+    unit = M / np.where(c > 0, c, 1.0)
+    u, s, vt = np.linalg.svd(unit, full_matrices=True)
     rank = int(np.sum(s > RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
-    if rank < n:
+    if rank < n or np.any(c == 0):
         raise InputError(
-            f"the actuation's columns [A C] are dependent (rank {rank} of {n}): redundant "
-            "actuators or couplings would leave the actuator forces undetermined; combine "
-            "them into one column each"
+            f"the actuation's columns [A C] are dependent (rank {min(rank, int(np.sum(c > 0)))} "
+            f"of {n}): redundant actuators or couplings (or a zero column) would leave the "
+            "actuator forces undetermined; combine them into one column each"
         )
-    Q = (vt.T / s) @ u[:, :n].T
+    Q = ((vt.T / s) @ u[:, :n].T) / c[:, None]
     return Q, u[:, n:].copy()
 
 
