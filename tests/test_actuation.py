@@ -91,6 +91,19 @@ def test_a_tendon_limit_at_the_spring_demand_binds():
     assert loose.certificate.binding_actuators.size == 0
 
 
+@pytest.mark.parametrize("method", ["socp", "realtime", "linear", "nonlinear"])
+@pytest.mark.parametrize("k", [1e-6, 1e6])
+def test_the_gripper_scales_with_its_spring_and_load(k, method):
+    # spring, tendon limit and load times k: every force times k, the same verdicts
+    tg = tendon_gripper(s=-0.05 * k, u_max=20.0 * k)
+    sol = gf.solve(tg.problem, k * _load(0.6), method=method)
+    assert sol.found and sol.certificate.holds
+    np.testing.assert_allclose(sol.normal_forces, [tg.grip] * 2, rtol=1e-7)
+    np.testing.assert_allclose(sol.actuator_forces, [tg.tension] * 2, rtol=1e-7)
+    far = gf.solve(tg.problem, k * _load(1.6), method=method)
+    assert far.status == "infeasible" and far.certificate.holds
+
+
 def test_a_spring_that_opens_the_fingers_admits_no_grip():
     # s > 0 makes n* < 0: the fingers would have to pull, which no contact can
     tg = tendon_gripper(s=+0.05)
