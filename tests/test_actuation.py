@@ -435,3 +435,18 @@ def test_gradients_and_robustness_refuse_an_actuation():
 
     with pytest.raises(InputError, match="robustness does not support an actuation"):
         GraspModel("gripper", tg.problem, _load(0.5), None)
+
+
+def test_manipulation_reports_actuator_use_and_names_the_actuation():
+    from graspforce.manipulation import _limits, _torque_use
+
+    tg = tendon_gripper(u_max=20.0)
+    loads = np.array([_load(0.5), _load(2.0)])
+    sols = [gf.solve(tg.problem, g) for g in loads]
+    assert [s.found for s in sols] == [True, False]
+    use = _torque_use(tg.problem, sols[0].joint_torques[None, :])
+    np.testing.assert_allclose(use, [tg.tension / 20.0], rtol=1e-7)  # u* / u_max
+    # the load beyond the grip is held once the mechanism is relaxed: the actuation stops it
+    np.testing.assert_array_equal(
+        _limits(tg.problem, loads, np.array([True, False])), ["", "actuation"]
+    )

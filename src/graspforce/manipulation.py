@@ -132,9 +132,10 @@ class Plan:
 
     times (n,) [s]; loads (n, 6) in the palm frame; forces (n, m) [N, N m] (NaN where not
     held); joint_torques (n, k) or None; status (n,); held (n,) bool; limit (n,) the
-    constraint that stops an unheld sample ("" where held; "torque limits", "friction"
-    (no torques would help), "range" (no contact forces can produce it));
-    torque_use (n,) max_j tau_j / its limit (1 = at a limit); speedup: the largest factor
+    constraint that stops an unheld sample ("" where held; "torque limits", "actuation"
+    (the problem's actuators, couplings or springs), "friction" (no torques would help),
+    "range" (no contact forces can produce it)); torque_use (n,) max_j tau_j / its limit
+    (1 = at a limit; with an actuation, of the actuator forces); speedup: the largest factor
     s (time / s) for which every sample is held (0 if even the static loads fail).
     """
 
@@ -151,10 +152,18 @@ class Plan:
 
 
 def _torque_use(problem: Any, torques: np.ndarray | None) -> np.ndarray:
-    """(n,) max_j of tau_j / tau_U,j (tau_U > 0) and tau_j / tau_L,j (tau_L < 0): 1 at a limit."""
+    """(n,) max_j of tau_j / tau_U,j (tau_U > 0) and tau_j / tau_L,j (tau_L < 0): 1 at a limit.
+
+    With an actuation the same of the actuator forces u = Q_u (tau - tau_0) against their
+    limits (:meth:`graspforce.Actuation.actuator_forces`)."""
     if torques is None or problem.torque_upper is None:
         return np.full(0 if torques is None else len(torques), np.nan)
-    tu, tl = problem.torque_upper, problem.torque_lower
+    act = getattr(problem, "actuation", None)
+    if act is not None:
+        torques = np.array([act.actuator_forces(t) for t in np.asarray(torques)])
+        tu, tl = act.upper, act.lower
+    else:
+        tu, tl = problem.torque_upper, problem.torque_lower
     up_ok, lo_ok = np.isfinite(tu) & (tu > 0), np.isfinite(tl) & (tl < 0)
     up = np.where(up_ok, torques / np.where(up_ok, tu, 1.0), 0.0)
     lo = np.where(lo_ok, torques / np.where(lo_ok, tl, 1.0), 0.0)
@@ -166,9 +175,10 @@ def _limits(problem: Any, wrenches: np.ndarray, held: np.ndarray) -> np.ndarray:
     from .solvers import solve
 
     out = np.array([""] * len(wrenches), dtype=object)
+    actuated = getattr(problem, "actuation", None) is not None
     relaxed = (
-        problem.with_options(torque_lower=None, torque_upper=None)
-        if problem.has_torque_limits
+        problem.with_options(torque_lower=None, torque_upper=None, actuation=None)
+        if problem.has_torque_limits or actuated
         else None
     )
     for i in np.nonzero(~held)[0]:
@@ -176,7 +186,7 @@ def _limits(problem: Any, wrenches: np.ndarray, held: np.ndarray) -> np.ndarray:
         if problem.outside_range(g):
             out[i] = "range"
         elif relaxed is not None and solve(relaxed, g).found:
-            out[i] = "torque limits"
+            out[i] = "actuation" if actuated else "torque limits"
         else:
             out[i] = "friction"
     return out
