@@ -205,7 +205,10 @@ class RealtimeSolver:
 
     Solves  min ||W lambda||^2  s.t.  G lambda = -g,  lambda_i in K_i,  l_n,i >= f_min,i,
     tau_L <= J^T lambda <= tau_U  (the ``socp`` problem) by semismooth Newton on its dual,
-    warm-started from the previous load's multipliers.
+    warm-started from the previous load's multipliers.  With an actuation
+    (:class:`graspforce.Actuation`) the kernel's rows are ``problem.limit_rows``: the
+    actuator limits, and each equality row as a pair with lower == upper (its free
+    multiplier the pair's difference).
 
     Parameters
     ----------
