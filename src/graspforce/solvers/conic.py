@@ -51,6 +51,7 @@ class ClarabelMethod(MethodSolver):
     """
 
     objective_kind = "quadratic"
+    supports_actuation = True  # the conic form poses the actuation rows
     #: an undecided answer asks the conic form's Farkas alternative (solvers/base.py)
     farkas_fallback = True
 
