@@ -62,7 +62,7 @@ def test_report_cli_writes_every_table_and_figure(study, tmp_path, capsys):
         assert f"]({png})" in text
     assert "MATLAB (2017)" in text and "Representative load: Table 2 direction 1" in text
     assert sorted(p.name for p in out.iterdir()) == [
-        "grip_force.png", "lp_convergence.png", "report.md", "solve_time.png",
+        "grip_force.png", "lp_convergence.png", "report.md", "solve_time.png", "tables.json",
     ]  # fmt: skip
 
 

@@ -21,6 +21,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="also write DIR2/report.html: the same report as one self-contained page with "
         "interactive figures (hover for values; works offline)",
     )
+    p.add_argument(
+        "--robustness",
+        metavar="MD",
+        help="a robustness.md written by 'graspforce robustness' (e.g. "
+        "docs/robustness/robustness.md): print its Table 10 beside the paper's",
+    )
     return p
 
 
@@ -37,7 +43,12 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or (src if src.is_dir() else src.parent)
     meta = read_metadata(args.results)
     status(f"writing the report's tables and figures to {out}")
-    path = write_report(rows, out, meta)
+    rob = getattr(args, "robustness", None)
+    if rob is not None and not Path(rob).is_file():
+        from ..errors import InputError
+
+        raise InputError(f"--robustness: no such file {rob!r} (a robustness.md is expected)")
+    path = write_report(rows, out, meta, robustness=rob)
     print(f"report written to {path} ({len(rows)} rows)")
     if args.html:
         from ..report.interactive import write_html_report

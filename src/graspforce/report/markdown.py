@@ -7,6 +7,7 @@ atomically (temporary file in the same directory + ``os.replace``).
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 from typing import Any
@@ -14,6 +15,7 @@ from typing import Any
 import pandas as pd
 
 from ..io.atomic import ensure_writable_dir, write_text
+from . import calculations
 from .capacity import capacity_table
 from .fidelity import PAPER_COMPARISON_TABLES, paper_comparison
 from .figures import write_figures
@@ -28,7 +30,12 @@ from .tables import (
     variant_order,
 )
 
-__all__ = ["build_tables", "render", "render_table", "write_report"]
+__all__ = ["CALCULATIONS", "build_tables", "marked", "render", "render_table", "write_report"]
+
+#: The paper's calculations (:mod:`.calculations`) the report prints, by marker name: each is
+#: written between ``<!-- numbers:NAME -->`` and ``<!-- /numbers -->`` so that
+#: docs/paper_numbers.py (which writes the same tables into docs/fidelity.md) can check the report.
+CALCULATIONS = ("table4-roles", "table6-cones", "table7-checks", "ratio-test")
 
 _PAPER_TABLES = (  # (paper's number, grasp, model)
     (4, "tip", "hard"),
@@ -58,11 +65,21 @@ def render_table(t: Table) -> str:
     return "\n".join(lines)
 
 
-def build_tables(df: pd.DataFrame, paper: bool = False) -> dict[str, Table | list[Table]]:
+def marked(name: str, text: str) -> str:
+    """``text`` between the markers docs/paper_numbers.py fills and checks (block form)."""
+    return f"<!-- numbers:{name} -->\n\n{text.strip()}\n\n<!-- /numbers -->\n"
+
+
+def build_tables(
+    df: pd.DataFrame, paper: bool = False, robustness: str | os.PathLike[str] | None = None
+) -> dict[str, Table | list[Table]]:
     """Every table of the report, computed from the rows: keys ``table3``, ``table4``..
     ``table9`` (those whose grasp/model is present), ``comparisons`` (list of six); with
     ``paper``, also ``paper4``..``paper7``: the paper's cells beside ours at its
-    representative load (:mod:`.fidelity`, solved, not read from the rows)."""
+    representative load (:mod:`.fidelity`, solved, not read from the rows), the paper's
+    calculations (:data:`CALCULATIONS`, :mod:`.calculations`) and ``table8-along-t`` (Table 8
+    at one load along t beside our sweep median); with ``robustness`` (a robustness.md
+    written by ``graspforce robustness``), ``table10``: its Table 10 beside the paper's."""
     out: dict[str, Any] = {"table3": table3(df)}
     present = set(zip(df["grasp"], df["model"]))
     for num, g, m in _PAPER_TABLES:
@@ -82,6 +99,16 @@ def build_tables(df: pd.DataFrame, paper: bool = False) -> dict[str, Table | lis
         for num in PAPER_COMPARISON_TABLES:
             if (PAPER_FORCES[num]["grasp"], PAPER_FORCES[num]["model"]) in present:
                 out[f"paper{num}"] = paper_comparison(num)
+        out["table4-roles"] = calculations.table4_roles()
+        out["table6-cones"] = calculations.table6_cones()
+        out["table7-checks"] = calculations.table7_checks()
+        out["ratio-test"] = calculations.ratio_test()
+        if ("tip", "hard") in present:
+            out["table8-along-t"] = calculations.table8_along_t(sweep=out.get("table8"))
+    if robustness is not None:
+        t10 = calculations.table10(robustness)
+        if t10 is not None:
+            out["table10"] = t10
     return out
 
 
@@ -97,7 +124,12 @@ def _paper_section(tables: dict[str, Any]) -> list[str]:
     lines = ["## The paper's Tables 4-7 cell by cell (at its representative load)", "",
              "Inferred geometry and load: docs/fidelity.md. Solved here, not read from the "
              "rows: the study's sweep does not contain the paper's load.", ""]  # fmt: skip
-    return lines + [render_table(tables[f"paper{n}"]) for n in nums]
+    lines += [render_table(tables[f"paper{n}"]) for n in nums]
+    lines += ["## The paper's calculations (Tables 4, 6, 7, 8)", "",
+              "From the paper's printed cells (and, for Table 4, our solve at its load); the "
+              "same tables as docs/fidelity.md's.", ""]  # fmt: skip
+    lines += [marked(k, render_table(tables[k])) for k in CALCULATIONS if k in tables]
+    return lines
 
 
 def _run_section(df: pd.DataFrame, meta: dict[str, Any]) -> list[str]:
@@ -143,9 +175,23 @@ def _run_section(df: pd.DataFrame, meta: dict[str, Any]) -> list[str]:
     return lines
 
 
-def render(df: pd.DataFrame, figures: dict[str, Path], meta: dict[str, Any] | None = None) -> str:
-    """The whole report as Markdown text."""
-    tables = build_tables(df, paper=_uses_paper_scenarios(meta or {}))
+def _table10_section(tables: dict[str, Any]) -> list[str]:
+    if "table10" not in tables:
+        return []
+    return ["## Robustness (Table 10)", "", marked("table10", render_table(tables["table10"]))]
+
+
+def render(
+    df: pd.DataFrame,
+    figures: dict[str, Path],
+    meta: dict[str, Any] | None = None,
+    robustness: str | os.PathLike[str] | None = None,
+    tables: dict[str, Any] | None = None,
+) -> str:
+    """The whole report as Markdown text (``tables``: :func:`build_tables`' output, if
+    already computed)."""
+    if tables is None:
+        tables = build_tables(df, paper=_uses_paper_scenarios(meta or {}), robustness=robustness)
     lines = [
         "# graspforce study report",
         "",
@@ -157,14 +203,19 @@ def render(df: pd.DataFrame, figures: dict[str, Path], meta: dict[str, Any] | No
         "## Solve times (Table 3)",
         "",
         render_table(tables["table3"]),
-        "## Representative forces (Tables 4-7)",
-        "",
     ]
+    lines += _paper_section(tables)
+    if "table8-along-t" in tables:
+        lines += ["## Table 8 cell by cell (at one load along t)", "",
+                  marked("table8-along-t", render_table(tables["table8-along-t"]))]  # fmt: skip
+    lines += _table10_section(tables)
+    lines += ["## At our own loads: representative forces (Tables 4-7 layout)", "",
+              "The study's own representative load (not the paper's): "
+              "direction 1 at the middle magnitude of our sweep.", ""]  # fmt: skip
     for num in (4, 5, 6, 7):
         if f"table{num}" in tables:
             lines.append(render_table(tables[f"table{num}"]))
-    lines += _paper_section(tables)
-    lines += ["## Percent differences between methods (Tables 8-9)", ""]
+    lines += ["## Over our own sweep: percent differences between methods (Tables 8-9)", ""]
     for num in (8, 9):
         if f"table{num}" in tables:
             lines.append(render_table(tables[f"table{num}"]))
@@ -184,12 +235,37 @@ def render(df: pd.DataFrame, figures: dict[str, Path], meta: dict[str, Any] | No
     return "\n".join(lines)
 
 
+def tables_json(tables: dict[str, Any], run: list[str] | None = None) -> str:
+    """Every table's title, headers, formatted rows, notes and numbers (``data``, records)
+    as JSON, and the run's header lines (``run``): ``tables.json``, the committed numbers
+    docs/paper_numbers.py quotes, small enough to keep beside the report."""
+
+    def one(t: Table) -> dict[str, Any]:
+        data = None
+        if t.data is not None:
+            data = json.loads(t.data.to_json(orient="records", double_precision=15))
+        return {"title": t.title, "headers": t.headers, "rows": t.rows, "notes": t.notes,
+                "data": data}  # fmt: skip
+
+    out: dict[str, Any] = {"run": [s for s in (run or []) if s.startswith("- ")]}
+    for k, v in tables.items():
+        out[k] = [one(t) for t in v] if isinstance(v, list) else one(v)
+    return json.dumps(out, ensure_ascii=False, indent=1) + "\n"
+
+
 def write_report(
-    rows: pd.DataFrame, out_dir: str | os.PathLike[str], meta: dict[str, Any] | None = None
+    rows: pd.DataFrame,
+    out_dir: str | os.PathLike[str],
+    meta: dict[str, Any] | None = None,
+    robustness: str | os.PathLike[str] | None = None,
 ) -> Path:
-    """Write ``out_dir/report.md`` and its PNGs from the rows; returns the report's path."""
+    """Write ``out_dir/report.md``, ``out_dir/tables.json`` (:func:`tables_json`) and the
+    PNGs from the rows (``robustness``: a robustness.md whose Table 10 the report prints
+    beside the paper's); returns the report's path."""
     out = ensure_writable_dir(out_dir)
     figures = write_figures(rows, out)
+    tables = build_tables(rows, paper=_uses_paper_scenarios(meta or {}), robustness=robustness)
     path = out / "report.md"
-    write_text(path, render(rows, figures, meta))
+    write_text(out / "tables.json", tables_json(tables, _run_section(rows, meta or {})))
+    write_text(path, render(rows, figures, meta, tables=tables))
     return path
