@@ -170,9 +170,13 @@ def test_coupled_actuation_uses_the_actuator_jacobian():
     )
 
 
-def test_underactuated_tendon_hand_is_refused():
-    with pytest.raises(InputError, match="square actuator moment"):
-        load_hand(_model(COUPLED.format(second="")))
+def test_underactuated_tendon_hand_has_an_equality_row():
+    hand = load_hand(_model(COUPLED.format(second="")))
+    q = np.array([0.3, 0.4])
+    sc = grasp_at(hand, q, "object", contacts=[("b", [0, 0, 0.05], [1, 0, 0])], mu=0.5)
+    act = sc.actuation
+    assert (act.n_actuators, act.n_couplings, act.n_unreachable) == (1, 0, 1)
+    np.testing.assert_allclose(act.matrix[:, 0], [2.0, 1.0])  # tendon gear x coefs
 
 
 # -- contacts found at a posture --------------------------------------------------------------
@@ -195,7 +199,7 @@ def test_contacts_found_match_hand_computed(tmp_path, condim):
     np.testing.assert_allclose(sc.grasp.center, [0, 0, 0], atol=1e-12)
     # slides: the pad moves along +x (left) and -x (right): rows n^T axis = 1
     left = [b for b in sc.contact_bodies].index(hand.body_id("left"))
-    assert sc.problem.jacobian[3 * left, 0] == pytest.approx(1.0)
+    assert sc.joint_jacobian[3 * left, 0] == pytest.approx(1.0)
 
 
 def test_object_pose_moves_the_contacts(tmp_path):

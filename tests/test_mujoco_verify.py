@@ -47,7 +47,7 @@ def test_closed_form_pinch_with_a_mjcf_hand(tmp_path):
     sc = grasp_at(hand, [0.02, 0.02], "box")
     sol = gf.solve(sc.problem, sc.weight)
     np.testing.assert_allclose(sol.normal_forces, 0.2 * 9.81 / (2 * 0.5), rtol=1e-6)
-    np.testing.assert_allclose(sol.joint_torques, sol.normal_forces, rtol=1e-9)  # slides
+    np.testing.assert_allclose(sc.joint_torques(sol), sol.normal_forces, rtol=1e-9)  # slides
     res = gf.verify(sc, sol, squeeze=1.05, hold_factor=False, **FAST)
     assert res.held and res.mode == "hand"
     assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, **FAST).held

@@ -24,7 +24,7 @@ weight ``[m·g_model; 0]`` with ``g_model = opt.gravity``.
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from graspforce.core.problem import ForceProblem
 from graspforce.errors import DimensionError, InputError
 
 from ._require import mujoco
+from .actuators import HandActuation, read_actuation
 from .hand import MujocoHand, _subtree, load_hand
 
 __all__ = ["MujocoScenario", "grasp_at"]
@@ -59,19 +60,58 @@ class MujocoScenario:
     contact_local: list[np.ndarray]  # contact point in that body's frame [m]
     qpos: np.ndarray = field(repr=False)  # the full MuJoCo qpos of the posture
     joint_jacobian: np.ndarray = field(repr=False)  # (rows, dof) joint-space J (τ = Jᵀλ)
+    hand_actuation: HandActuation | None = field(default=None, repr=False)
+    contact_geoms: list = field(default_factory=list, repr=False)  # (hand, object, dist, condim)
+    source: str = "collision"  # where the contacts came from
+
+    @property
+    def actuation(self):
+        """The :class:`graspforce.Actuation` at the posture (None: torques unlimited)."""
+        return None if self.hand_actuation is None else self.hand_actuation.actuation
+
+    def joint_torques(self, sol) -> np.ndarray:
+        """τ = Jᵀ λ (dof,) [N·m or N]: the joint torques the contacts of ``sol`` need."""
+        return self.joint_jacobian.T @ np.asarray(sol.lam, dtype=float)
+
+    def actuator_forces(self, sol) -> np.ndarray:
+        """u (one per actuation channel) that makes ``sol``'s contact forces at the posture."""
+        act = self.actuation
+        if act is None:
+            raise InputError("this hand has no actuation model (its torques are unlimited)")
+        return act.actuator_forces(self.joint_torques(sol))
+
+    def controls(self, sol, *, clip: bool = False) -> np.ndarray:
+        """``data.ctrl`` with which the hand's own actuators make ``sol`` at the posture
+        (:mod:`graspforce.mujoco.actuators`); InputError for a control beyond ctrlrange."""
+        ha = self.hand_actuation
+        if ha is None or self.hand.model.nu == 0:
+            raise InputError("the model has no actuators: there are no controls to compute")
+        if not getattr(sol, "found", False):
+            raise InputError(f"the solution has status {getattr(sol, 'status', sol)!r}: no forces")
+        return ha.controls(self.actuator_forces(sol), clip=clip)
 
     def describe(self) -> str:
         m = self.hand.model
         lines = [
             f"{self.name}: object {self.object_name!r}, mass {self.mass:.4g} kg, "
-            f"{len(self.contacts)} contacts ({self.model}), hand {self.hand.dof} joints"
+            f"{len(self.contacts)} contacts ({self.model}, from {self.source}), "
+            f"hand {self.hand.dof} joints"
         ]
         for i, (c, b) in enumerate(zip(self.contacts, self.contact_bodies), start=1):
             extra = f", mu_t {c.torsion * 1e3:.2f} mm" if c.model == "soft" else ""
+            seen = ""
+            if i <= len(self.contact_geoms):
+                h, o, dist, dim = self.contact_geoms[i - 1]
+                seen = (
+                    f"  [MuJoCo: {m.geom(h).name or h} - {m.geom(o).name or o}, "
+                    f"dist {dist * 1e3:.3g} mm, condim {dim}]"
+                )
             lines.append(
                 f"  {i:2d} {m.body(b).name:16s} p = {np.round(c.position, 4)} "
-                f"n = {np.round(c.normal, 3)} mu {c.mu:.3g}{extra}"
+                f"n = {np.round(c.normal, 3)} mu {c.mu:.3g}{extra}{seen}"
             )
+        if self.hand_actuation is not None:
+            lines.append(self.hand_actuation.describe())
         return "\n".join(lines)
 
 
@@ -83,7 +123,7 @@ def _free_joint(m, body: int):
     return None
 
 
-def _start_qpos(hand: MujocoHand, q, keyframe):
+def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0):
     m = hand.model
     if keyframe is None:
         qpos = m.qpos0.copy()
@@ -98,13 +138,16 @@ def _start_qpos(hand: MujocoHand, q, keyframe):
         if not (isinstance(k, int | np.integer) and 0 <= k < m.nkey):
             raise InputError(f"keyframe must be a name or an index in 0..{m.nkey - 1}")
         qpos = m.key_qpos[int(k)].copy()
-    q = hand.check_q(q)
-    bad = np.nonzero((q < hand.lower - 1e-9) | (q > hand.upper + 1e-9))[0]
+    q = hand.check_q(qpos[hand.qpos_adr] if q is None else q)
+    width = np.where(np.isfinite(hand.upper - hand.lower), hand.upper - hand.lower, 0.0)
+    slack = 1e-9 + limit_tolerance * width
+    bad = np.nonzero((q < hand.lower - slack) | (q > hand.upper + slack))[0]
     if bad.size:
         i = int(bad[0])
         raise InputError(
             f"posture: joint {hand.joint_names[i]!r} = {q[i]:.6g} outside its limits "
-            f"[{hand.lower[i]:.6g}, {hand.upper[i]:.6g}]"
+            f"[{hand.lower[i]:.6g}, {hand.upper[i]:.6g}] (beyond limit_tolerance = "
+            f"{limit_tolerance:g} of its range)"
         )
     qpos[hand.qpos_adr] = q
     return qpos, q
@@ -135,13 +178,24 @@ def _object_geoms(m, obj: int) -> set[int]:
     return {g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in bodies}
 
 
-def _detected(hand: MujocoHand, qpos, obj: int, tolerance: float):
-    """MuJoCo's contacts hand-object: (body, point, normal into object, tangent, mu, mu_t)."""
+#: [m] surfaces this close count as touching even where the model has no margin (MuJoCo
+#: reports a contact only for a distance below the pair's margin, and exactly touching
+#: geoms are 0 apart)
+TOUCH = 1e-6
+
+
+def _detected(hand: MujocoHand, qpos, obj: int, tolerance: float | None, info: list):
+    """MuJoCo's contacts hand-object: (body, point, normal into object, tangent, mu, mu_t);
+    ``info`` receives (hand geom, object geom, distance [m], condim) per contact.
+    ``tolerance`` None: the model's own margins (exactly what MuJoCo's collision reports)."""
     mj = mujoco()
-    m = copy.deepcopy(hand.model)
+    m = hand.model
     ogeoms = _object_geoms(m, obj)
-    for g in ogeoms:
-        m.geom_margin[g] = max(m.geom_margin[g], tolerance)
+    gap = TOUCH if tolerance is None else max(float(tolerance), TOUCH)
+    if any(m.geom_margin[g] < gap for g in ogeoms):
+        m = copy.deepcopy(m)
+        for g in ogeoms:
+            m.geom_margin[g] = max(m.geom_margin[g], gap)
     d = mj.MjData(m)
     d.qpos[:] = qpos
     mj.mj_forward(m, d)
@@ -156,7 +210,7 @@ def _detected(hand: MujocoHand, qpos, obj: int, tolerance: float):
         else:
             continue
         body = int(m.geom_bodyid[hand_geom])
-        if body not in hand.bodies or c.dist > tolerance:
+        if body not in hand.bodies or (tolerance is not None and c.dist > max(tolerance, TOUCH)):
             continue
         frame = np.asarray(c.frame).reshape(3, 3)
         if int(c.dim) == 1:
@@ -166,6 +220,51 @@ def _detected(hand: MujocoHand, qpos, obj: int, tolerance: float):
             )
         mu_t = float(c.friction[2]) if int(c.dim) >= 4 else None
         found.append((body, np.array(c.pos), sign * frame[0], frame[1], float(c.friction[0]), mu_t))
+        obj_geom = g1 if hand_geom == g2 else g2
+        info.append((hand_geom, obj_geom, float(c.dist), int(c.dim)))
+    return found
+
+
+def _may_collide(m, g1: int, g2: int) -> bool:
+    return bool(
+        (m.geom_contype[g1] & m.geom_conaffinity[g2])
+        or (m.geom_contype[g2] & m.geom_conaffinity[g1])
+    )
+
+
+def _nearby(hand: MujocoHand, qpos, obj: int, distance: float, info: list):
+    """The distance-query fallback: every hand-object geom pair that may collide, is not in
+    ``info`` yet and is at most ``distance`` [m] apart (``mj_geomDistance``) gives a contact at
+    the midpoint of the closest points, its normal from the hand's point to the object's,
+    the pair's friction and condim as MuJoCo mixes them (the larger)."""
+    mj = mujoco()
+    m = hand.model
+    d = mj.MjData(m)
+    d.qpos[:] = qpos
+    mj.mj_forward(m, d)
+    ogeoms = _object_geoms(m, obj)
+    touching = {(h, o) for h, o, _, _ in info}
+    found = []
+    fromto = np.zeros(6)
+    for h in range(m.ngeom):
+        if int(m.geom_bodyid[h]) not in hand.bodies:
+            continue
+        for o in sorted(ogeoms):
+            if (h, o) in touching or not _may_collide(m, h, o):
+                continue
+            dist = mj.mj_geomDistance(m, d, h, o, distance, fromto)
+            if dist > distance:
+                continue
+            a, b = fromto[:3].copy(), fromto[3:].copy()
+            n = b - a
+            if np.linalg.norm(n) < 1e-12:
+                continue  # touching exactly: the collision would have reported it
+            condim = max(int(m.geom_condim[h]), int(m.geom_condim[o]))
+            fr = np.maximum(m.geom_friction[h], m.geom_friction[o])
+            mu_t = float(fr[1]) if condim >= 4 else None
+            found.append((int(m.geom_bodyid[h]), 0.5 * (a + b), n / np.linalg.norm(n), None,
+                          float(fr[0]), mu_t))  # fmt: skip
+            info.append((h, o, float(dist), condim))
     return found
 
 
@@ -283,6 +382,45 @@ def _contact(item, model, mu, torsion, k):
     return Contact(p, n, m_u, model=md, torsion=mt, tangent=t)
 
 
+def _force_problem(grasp, jac, act):
+    """The force problem with the hand's actuation: ``ForceProblem(actuation=)`` when the
+    core has it; until then the same rows stated as torque rows on λ
+    (:meth:`graspforce.Actuation.limit_rows`, equality rows as equal bounds)."""
+    if act is None:
+        return ForceProblem(grasp, jacobian=jac)
+    try:
+        return ForceProblem(grasp, jacobian=jac, actuation=act)
+    except TypeError:
+        pass
+    ju, lo, hi = act.limit_rows(jac)
+    jn, b = act.equality_rows(jac)
+    return ForceProblem(
+        grasp,
+        jacobian=np.hstack([ju, jn]),
+        torque_lower=np.concatenate([lo, b]),
+        torque_upper=np.concatenate([hi, b]),
+    )
+
+
+def _own_object(hand: MujocoHand, obj: int) -> MujocoHand:
+    """The hand without the object's subtree: an object never lends the hand its joints
+    (Adroit's ball moves on six slide and hinge joints). Refused when an actuator moves a
+    joint of that subtree: then the body is part of the hand."""
+    m = hand.model
+    sub = _subtree(m, obj)
+    if not any(int(m.jnt_bodyid[j]) in sub for j in hand.joint_ids) and obj not in hand.bodies:
+        return hand
+    from .hand import _actuated_bodies
+
+    if obj in hand.bodies and (_actuated_bodies(m) & sub or hand.chosen[0] is not None):
+        raise InputError(
+            f"body {m.body(obj).name!r} is part of the hand (an actuator moves it), not an object"
+        )
+    joints, base = hand.chosen
+    new = load_hand(m, joints, base, xml=hand.xml, exclude=sub)
+    return replace(new, source=hand.source)
+
+
 def grasp_at(
     hand,
     q,
@@ -295,32 +433,48 @@ def grasp_at(
     model: str | None = None,
     mu: float | None = None,
     torsion: float | None = None,
-    tolerance: float = 5e-4,
+    tolerance: float | None = None,
+    distance: float | None = None,
+    limit_tolerance: float = 0.05,
+    gravity=None,
+    hand_weight: bool = True,
     name: str | None = None,
 ) -> MujocoScenario:
     """The grasp of ``object_body`` by ``hand`` at posture ``q`` (module docstring).
 
     Args:
         hand: a :class:`MujocoHand` or anything :func:`load_hand` takes.
-        q: (dof,) hand joint values in the model's joint order [rad or m].
-        object_body: the object's body name (its subtree is the object).
+        q: (dof,) hand joint values in the model's joint order [rad or m]; None: the
+            keyframe's (or ``qpos0``'s).
+        object_body: the object's body name (its subtree is the object; its joints are
+            never the hand's).
         object: optional graspforce ``Box`` or ``Cylinder`` (world frame) added to the model
             as the free body ``object_body`` (for a hand file without its object, e.g. a
             URDF); μ from ``mu`` (default 1), soft when ``model="soft"``.
         contacts: optional list of ``(body name, local point [m], local normal)``, or
             ``"sites"`` for sites ``contact_1``, ``contact_2``, ... (x axis = normal, y axis =
-            tangent; :func:`graspforce.mujoco.export` writes them); default: MuJoCo's
-            collision detection.
+            tangent; :func:`graspforce.mujoco.export` writes them); default: exactly the
+            hand-object contacts of MuJoCo's collision detection at the posture.
         object_pose: optional ``(x, y, z, qw, qx, qy, qz)`` for the object's free joint.
         keyframe: optional keyframe name or index to start from instead of ``qpos0``.
         model: ``"hard"`` or ``"soft"`` for every contact (default: from condim).
         mu, torsion: override μ and μ_t [m] for every contact.
-        tolerance: gap [m] under which geoms count as touching.
+        tolerance: optional gap [m]: object geoms' margins raised to it for the detection
+            (default None: the model's own margins, as MuJoCo sees it).
+        distance: optional distance-query fallback [m] for geoms the collision misses
+            (meshes): hand-object geom pairs at most this far apart (``mj_geomDistance``)
+            add a contact at the midpoint of their closest points.
+        limit_tolerance: a posture may pass a joint limit by this fraction of the joint's
+            range (MuJoCo's soft limits let a servo pass a limit slightly; default 0.05).
+        gravity: optional (3,) gravity [m/s²] replacing the scene's (the object's weight,
+            the hand's own weight in τ_0 and :func:`verify` follow it).
+        hand_weight: count the hand's own weight in the passive torques τ_0.
         name: a label (default: the object's name).
 
     Raises:
         InputError: a missing body, a posture of the wrong length or outside the limits,
-            an object without mass, no contact, a frictionless contact.
+            an object without mass, no contact, a frictionless contact, an unsupported
+            actuator (muscle, user dynamics).
     """
     if not isinstance(hand, MujocoHand):
         hand = load_hand(hand)
@@ -329,32 +483,45 @@ def grasp_at(
     if object is not None:
         q = hand.check_q(q)
         hand = _with_object(hand, object, object_body, mu, torsion, model)
-    if not (np.isfinite(tolerance) and tolerance >= 0):
-        raise InputError(f"tolerance must be a finite gap >= 0 [m], got {tolerance!r}")
-    m = hand.model
+    for label, val in (("tolerance", tolerance), ("distance", distance)):
+        if val is not None and not (np.isfinite(val) and val >= 0):
+            raise InputError(f"{label} must be a finite gap >= 0 [m] or None, got {val!r}")
+    if not (np.isfinite(limit_tolerance) and 0 <= limit_tolerance <= 1):
+        raise InputError(f"limit_tolerance must be a fraction in [0, 1], got {limit_tolerance!r}")
     obj = hand.body_id(object_body)
-    if obj in hand.bodies or obj == 0:
+    if obj == 0:
         raise InputError(f"body {object_body!r} is part of the hand (or the world), not an object")
+    hand = _own_object(hand, obj)
+    if gravity is not None:
+        hand = _with_gravity(hand, gravity)
+    m = hand.model
     mass = float(m.body_subtreemass[obj])
     if not mass > 0:
         raise InputError(
             f"object {object_body!r} has no mass: give its geoms a density or its body an "
             "inertial with mass > 0"
         )
-    qpos, q = _start_qpos(hand, q, keyframe)
+    qpos, q = _start_qpos(hand, q, keyframe, float(limit_tolerance))
     _set_object_pose(m, qpos, obj, object_pose)
     d = hand.data(q, qpos0=qpos)
+    info: list = []
+    source = "collision"
     if contacts is None:
-        items = _detected(hand, qpos, obj, float(tolerance))
+        items = _detected(hand, qpos, obj, None if tolerance is None else float(tolerance), info)
+        if distance is not None:
+            more = _nearby(hand, qpos, obj, float(distance), info)
+            items += more
+            if more:
+                source = "collision + distance"
         if not items:
             raise InputError(
-                f"no contact between the hand and {object_body!r} at this posture (within "
-                f"{tolerance * 1e3:.3g} mm); move the fingers onto it or give contacts="
+                f"no contact between the hand and {object_body!r} at this posture; move the "
+                "fingers onto it, give contacts=, or a distance= fallback for meshes"
             )
     elif isinstance(contacts, str) and contacts == "sites":
-        items = _sites(hand, d, obj)
+        items, source = _sites(hand, d, obj), "sites"
     else:
-        items = _given(hand, d, contacts, obj)
+        items, source = _given(hand, d, contacts, obj), "given"
         if not items:
             raise InputError("contacts= is empty")
     cs = [_contact(it, model, mu, torsion, k) for k, it in enumerate(items, start=1)]
@@ -364,12 +531,8 @@ def grasp_at(
     jac = hand.contact_jacobian(
         d, bodies, [c.position for c in cs], [c.frame for c in cs], [c.model for c in cs]
     )
-    problem = ForceProblem(
-        grasp,
-        jacobian=hand.problem_jacobian(d, jac),
-        torque_lower=hand.torque_lower,
-        torque_upper=hand.torque_upper,
-    )
+    ha = read_actuation(hand, d, hand_weight=hand_weight)
+    problem = _force_problem(grasp, jac, ha.actuation)
     gvec = np.array(m.opt.gravity, dtype=float)
     local = []
     for b, c in zip(bodies, cs):
@@ -393,4 +556,19 @@ def grasp_at(
         contact_local=local,
         qpos=qpos,
         joint_jacobian=jac,
+        hand_actuation=ha,
+        contact_geoms=info,
+        source=source,
     )
+
+
+def _with_gravity(hand: MujocoHand, gravity) -> MujocoHand:
+    try:
+        g = np.asarray(gravity, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"gravity must be 3 numbers [m/s^2], got {gravity!r}") from e
+    if g.shape != (3,) or not np.all(np.isfinite(g)):
+        raise InputError(f"gravity must be 3 finite numbers [m/s^2], got {gravity!r}")
+    m = copy.deepcopy(hand.model)
+    m.opt.gravity[:] = g
+    return replace(hand, model=m)

@@ -80,6 +80,7 @@ class MujocoHand:
     bodies: frozenset[int] = field(repr=False)
     source: str = "<MjModel>"
     xml: str | None = field(default=None, repr=False)  # MJCF text when not from a file
+    chosen: tuple = field(default=(None, None), repr=False)  # (joints, base) as given
 
     @property
     def dof(self) -> int:
@@ -242,23 +243,93 @@ def _joint_limits(m, jids, has_act: bool):
     return lo, hi
 
 
-def _hand_joints(m):
+_HINGE_SLIDE = ("hinge", "slide")
+
+
+def _kind(m, j: int) -> str:
     mj = mujoco()
-    kinds = {int(mj.mjtJoint.mjJNT_HINGE): "hinge", int(mj.mjtJoint.mjJNT_SLIDE): "slide"}
-    jids, kk = [], []
-    for j in range(m.njnt):
-        t = int(m.jnt_type[j])
-        if t == int(mj.mjtJoint.mjJNT_FREE):
-            continue
-        if t == int(mj.mjtJoint.mjJNT_BALL):
+    t = int(m.jnt_type[j])
+    return {int(mj.mjtJoint.mjJNT_HINGE): "hinge", int(mj.mjtJoint.mjJNT_SLIDE): "slide",
+            int(mj.mjtJoint.mjJNT_BALL): "ball"}.get(t, "free")  # fmt: skip
+
+
+def _actuated_bodies(m) -> set[int]:
+    """Bodies whose joints some actuator moves at ``qpos0`` (nonzero moment), and the bodies
+    of site transmissions: where the hand is."""
+    mj = mujoco()
+    if not m.nu:
+        return set()
+    d = mj.MjData(m)
+    mj.mj_fwdPosition(m, d)
+    dense = np.zeros((m.nu, m.nv))
+    mj.mju_sparse2dense(dense, d.actuator_moment, d.moment_rownnz, d.moment_rowadr,
+                        d.moment_colind)  # fmt: skip
+    out = {int(m.dof_bodyid[v]) for v in np.nonzero(np.any(dense != 0, axis=0))[0]}
+    for a in range(m.nu):
+        if m.actuator_trntype[a] == mj.mjtTrn.mjTRN_SITE:
+            out.add(int(m.site_bodyid[m.actuator_trnid[a, 0]]))
+    return out
+
+
+def _named_joints(m, joints) -> list[int]:
+    mj = mujoco()
+    if isinstance(joints, str) or not hasattr(joints, "__iter__"):
+        raise InputError(f"joints= must be a list of joint names, got {joints!r}")
+    out = []
+    for name in joints:
+        j = mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, str(name))
+        if j < 0:
+            names = [m.joint(k).name for k in range(m.njnt)]
+            raise InputError(f"no joint named {name!r}; the model's joints: {', '.join(names)}")
+        if _kind(m, j) not in _HINGE_SLIDE:
             raise InputError(
-                f"joint {m.joint(j).name!r} is a ball joint; hands must use hinge or slide joints"
+                f"joint {name!r} is a {_kind(m, j)} joint; hand joints are hinges or slides"
             )
-        jids.append(j)
-        kk.append(kinds[t])
+        out.append(int(j))
+    if not out:
+        raise InputError("joints= is empty: name at least one hand joint")
+    return sorted(set(out))
+
+
+def _hand_joints(m, joints=None, base: int | None = None, exclude=frozenset()):
+    """The hand's joint ids and kinds (module docstring): ``joints`` by name, else the hinge
+    and slide joints of the body trees that hold an actuated joint (every tree without a
+    free root when the model has no actuator), inside ``base``'s subtree below ``base``
+    when given, never on a body of ``exclude`` (the object)."""
+    if joints is not None:
+        jids = _named_joints(m, joints)
+    else:
+        trees = {_root(m, b) for b in _actuated_bodies(m)}
+        if not trees:  # no actuator: every tree that is not a free object
+            trees = {_root(m, int(m.jnt_bodyid[j])) for j in range(m.njnt)
+                     if _kind(m, j) in _HINGE_SLIDE}  # fmt: skip
+            trees = {r for r in trees if _free_root(m, r) is None or m.nu}
+        bodies = frozenset().union(*(_subtree(m, r) for r in trees)) if trees else frozenset()
+        jids = [j for j in range(m.njnt)
+                if _kind(m, j) in _HINGE_SLIDE and int(m.jnt_bodyid[j]) in bodies]  # fmt: skip
+        for j in range(m.njnt):
+            if _kind(m, j) == "ball" and int(m.jnt_bodyid[j]) in bodies:
+                raise InputError(
+                    f"joint {m.joint(j).name!r} is a ball joint; hands must use hinge or "
+                    "slide joints (or name the hand joints with joints=)"
+                )
+    if base is not None:
+        below = _subtree(m, base) - {base}
+        jids = [j for j in jids if int(m.jnt_bodyid[j]) in below]
+    jids = [j for j in jids if int(m.jnt_bodyid[j]) not in exclude]
     if not jids:
-        raise InputError("the model has no hinge or slide joint: it has no hand to load")
-    return np.array(jids, dtype=int), kk
+        raise InputError(
+            "the model has no hinge or slide joint for the hand: it has no hand to load"
+        )
+    return np.array(jids, dtype=int), [_kind(m, j) for j in jids]
+
+
+def _free_root(m, root: int):
+    mj = mujoco()
+    for j in range(m.njnt):
+        if m.jnt_bodyid[j] == root and m.jnt_type[j] == mj.mjtJoint.mjJNT_FREE:
+            return j
+    return None
 
 
 def _root(m, body: int) -> int:
@@ -275,44 +346,50 @@ def _subtree(m, root: int) -> frozenset[int]:
     return frozenset(out)
 
 
-def load_hand(path_or_model, *, xml: str | None = None) -> MujocoHand:
+def load_hand(
+    path_or_model, joints=None, base=None, *, xml: str | None = None, exclude=frozenset()
+) -> MujocoHand:
     """Load a hand from an MJCF or URDF file or a ``mujoco.MjModel`` (module docstring).
 
+    Args:
+        path_or_model: the model file or a compiled ``mujoco.MjModel``.
+        joints: optional hand joint names (hinge or slide); default: the hinge and slide
+            joints of the body trees holding an actuated joint.
+        base: optional body name: the hand's root; its joints and every joint above it (an
+            arm) are fixed, its frame is the hand base.
+        exclude: body ids never part of the hand (:func:`grasp_at` passes the object's).
+
     Raises:
-        InputError: a missing or invalid file, a ball joint, no hand joint, or a hand
-            root with a free joint.
+        InputError: a missing or invalid file, a ball joint, no hand joint, an unknown joint
+            or base, or a hand root with a free joint.
         MissingExtraError: MuJoCo is not installed.
     """
-    mj = mujoco()
     m, source = _load_model(path_or_model)
-    jids, kinds = _hand_joints(m)
+    base_id = None
+    if base is not None:
+        base_id = _body_named(m, base)
+    jids, kinds = _hand_joints(m, joints, base_id, frozenset(exclude))
     roots = sorted({_root(m, int(m.jnt_bodyid[j])) for j in jids})
-    free_roots = [
-        b
-        for b in roots
-        if any(
-            m.jnt_type[j] == mj.mjtJoint.mjJNT_FREE for j in range(m.njnt) if m.jnt_bodyid[j] == b
-        )
-    ]
-    if free_roots:
+    free_roots = [b for b in roots if _free_root(m, b) is not None]
+    if free_roots and base_id is None:
         raise InputError(
             f"the hand's root body {m.body(free_roots[0]).name!r} has a free joint; fix the "
-            "hand base to the world (objects carry free joints, hands do not)"
+            "hand base to the world (objects carry free joints, hands do not) or give base="
         )
-    # the hand base is its root body when that body is welded to the world, else the world
-    moving_root = any(int(m.jnt_bodyid[j]) in roots for j in jids)
-    base = roots[0] if len(roots) == 1 and not moving_root else 0
-    bodies = frozenset().union(*(_subtree(m, r) for r in roots))
+    if base_id is not None:
+        base_body, bodies = base_id, _subtree(m, base_id)
+    else:
+        # the hand base is its root body when that body is welded to the world, else the world
+        moving_root = any(int(m.jnt_bodyid[j]) in roots for j in jids)
+        base_body = roots[0] if len(roots) == 1 and not moving_root else 0
+        bodies = frozenset().union(*(_subtree(m, r) for r in roots))
+    bodies = frozenset(bodies) - frozenset(exclude)
     limited = m.jnt_limited[jids].astype(bool)
     lower = np.where(limited, m.jnt_range[jids, 0], -np.inf)
     upper = np.where(limited, m.jnt_range[jids, 1], np.inf)
+    mj = mujoco()
     coupled = any(m.actuator_trntype[a] != mj.mjtTrn.mjTRN_JOINT for a in range(m.nu))
     if coupled:
-        if m.nu != len(jids):
-            raise InputError(
-                f"coupled (tendon/site) actuation with {m.nu} actuators for {len(jids)} joints: "
-                "only a square actuator moment matrix is supported (module docstring)"
-            )
         rng = np.array([_actuator_range(m, a) for a in range(m.nu)]).reshape(-1, 2)
         tl, tu, actuation = rng[:, 0], rng[:, 1], "coupled"
     else:
@@ -332,8 +409,18 @@ def load_hand(path_or_model, *, xml: str | None = None) -> MujocoHand:
         torque_lower=tl,
         torque_upper=tu,
         actuator_names=[m.actuator(a).name or f"actuator{a}" for a in range(m.nu)],
-        base_body=base,
+        base_body=base_body,
         bodies=bodies,
         source=source,
         xml=xml,
+        chosen=(None if joints is None else tuple(joints), base),
     )
+
+
+def _body_named(m, name) -> int:
+    mj = mujoco()
+    i = mj.mj_name2id(m, mj.mjtObj.mjOBJ_BODY, str(name))
+    if i < 0:
+        names = [m.body(k).name for k in range(m.nbody)]
+        raise InputError(f"no body named {name!r}; the model's bodies: {', '.join(names)}")
+    return int(i)

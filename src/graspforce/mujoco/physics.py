@@ -327,8 +327,7 @@ def _hand_sim(sc, jac, opts, spec=None, geometry="pads", model_pairs=False) -> _
     obj = sc.object_body
     m0 = hand.model
     if not any(
-        m0.jnt_bodyid[j] == obj and m0.jnt_type[j] == mj.mjtJoint.mjJNT_FREE
-        for j in range(m0.njnt)
+        m0.jnt_bodyid[j] == obj and m0.jnt_type[j] == mj.mjtJoint.mjJNT_FREE for j in range(m0.njnt)
     ):
         raise InputError(f"verify needs the object {sc.object_name!r} to have a free joint")
     m, used = _hand_model(sc, opts, spec, geometry, model_pairs)
