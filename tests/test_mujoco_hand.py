@@ -298,5 +298,5 @@ def test_urdf_hand_with_an_added_object_is_verified(tmp_path):
     np.testing.assert_allclose(xs, [-0.02, 0.02], atol=1e-9)
     assert sc.mass == pytest.approx(0.2)
     sol = gf.solve(sc.problem, sc.weight)
-    assert gf.verify(sc, sol, hold_factor=False, duration=0.2).held
-    assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, duration=0.2).held
+    assert gf.verify(sc, sol, hold_factor=False, mode="torques", duration=0.2).held
+    assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, mode="torques", duration=0.2).held

@@ -48,9 +48,9 @@ def test_closed_form_pinch_with_a_mjcf_hand(tmp_path):
     sol = gf.solve(sc.problem, sc.weight)
     np.testing.assert_allclose(sol.normal_forces, 0.2 * 9.81 / (2 * 0.5), rtol=1e-6)
     np.testing.assert_allclose(sc.joint_torques(sol), sol.normal_forces, rtol=1e-9)  # slides
-    res = gf.verify(sc, sol, squeeze=1.05, hold_factor=False, **FAST)
+    res = gf.verify(sc, sol, squeeze=1.05, hold_factor=False, mode="torques", **FAST)
     assert res.held and res.mode == "hand"
-    assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, **FAST).held
+    assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, mode="torques", **FAST).held
 
 
 def test_paper_tripod_held_with_margin_slips_at_half():
@@ -109,7 +109,20 @@ def test_cli_verify(tmp_path, capsys):
 def test_cli_verify_mjcf_scene_and_bad_input(tmp_path, capsys):
     scene = "examples/hands/gripper3_box.xml"
     assert (
-        main(["verify", scene, "--object", "object", "--no-hold-factor", "--duration", "0.25"]) == 0
+        main(
+            [
+                "verify",
+                scene,
+                "--object",
+                "object",
+                "--mode",
+                "torques",
+                "--no-hold-factor",
+                "--duration",
+                "0.25",
+            ]
+        )
+        == 0
     )
     capsys.readouterr()
     bad = tmp_path / "bad.xml"
@@ -137,6 +150,8 @@ def test_cli_verify_mjcf_scene_and_bad_input(tmp_path, capsys):
                 "box",
                 "--posture",
                 "0.02,0.02",
+                "--mode",
+                "torques",
                 "--no-hold-factor",
                 "--duration",
                 "0.2",
@@ -150,12 +165,16 @@ def test_model_geometry_and_a_bare_mjmodel(tmp_path):
     hand = load_hand(pinch(tmp_path, mu=0.5))
     sc = grasp_at(hand, [0.02, 0.02], "box")
     sol = gf.solve(sc.problem, sc.weight)
-    res = gf.verify(sc, sol, geometry="model", hold_factor=False, **FAST)
+    res = gf.verify(sc, sol, geometry="model", hold_factor=False, mode="torques", **FAST)
     assert res.held and res.settings["geometry"] == "model"
     bare = grasp_at(load_hand(hand.model), [0.02, 0.02], "box")  # no file: its own geoms
-    res = gf.verify(bare, gf.solve(bare.problem, bare.weight), hold_factor=False, **FAST)
+    res = gf.verify(
+        bare, gf.solve(bare.problem, bare.weight), hold_factor=False, mode="torques", **FAST
+    )
     assert res.held and res.settings["geometry"] == "model"
-    assert gf.verify(sc, sol, hold_factor=False, **FAST).settings["geometry"] == "pads"
+    assert (
+        gf.verify(sc, sol, hold_factor=False, mode="torques", **FAST).settings["geometry"] == "pads"
+    )
 
 
 def test_hand_hand_pairs_do_not_act_unless_asked(tmp_path):
@@ -164,12 +183,14 @@ def test_hand_hand_pairs_do_not_act_unless_asked(tmp_path):
     hand = load_hand(pinch_with_pair(tmp_path))
     sc = grasp_at(hand, [0.02, 0.02], "box")
     sol = gf.solve(sc.problem, sc.weight)
-    res = gf.verify(sc, sol, hold_factor=False, **FAST)
+    res = gf.verify(sc, sol, hold_factor=False, mode="torques", **FAST)
     assert res.held, res.summary()
     for c in res.contacts:
         np.testing.assert_allclose(c.simulated, c.prescribed, rtol=1e-3, atol=1e-6)
-    kept = gf.verify(sc, sol, hold_factor=False, model_pairs=True, **FAST)
+    kept = gf.verify(sc, sol, hold_factor=False, model_pairs=True, mode="torques", **FAST)
     assert not kept.held, kept.summary()
     bare = grasp_at(load_hand(hand.model), [0.02, 0.02], "box")  # compiled: pairs stay
     with pytest.raises(InputError, match="explicit <pair>"):
-        gf.verify(bare, gf.solve(bare.problem, bare.weight), hold_factor=False, **FAST)
+        gf.verify(
+            bare, gf.solve(bare.problem, bare.weight), hold_factor=False, mode="torques", **FAST
+        )

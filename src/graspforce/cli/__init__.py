@@ -22,7 +22,7 @@ from ..errors import GraspForceError
 __all__ = ["main"]
 
 _COMMANDS = ("solve", "compare", "show", "study", "report", "robustness", "track")
-_COMMANDS += ("export", "verify")  # graspforce.mujoco
+_COMMANDS += ("export", "verify", "controls")  # graspforce.mujoco
 _COMMANDS += ("analyze",)  # graspforce.analysis
 _COMMANDS += ("warmup",)  # realtime kernel compile
 

@@ -24,6 +24,7 @@ __all__ = [
     "solution_text",
 ]
 
+
 @dataclass
 class Target:
     """What a GRASP argument names: a problem, its default load, and a label."""

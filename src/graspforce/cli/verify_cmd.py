@@ -33,7 +33,17 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--method", default="socp", help=f"one of: {', '.join(methods())}")
     p.add_argument("--model", default="hard", help="contact model of a paper grasp")
-    p.add_argument("--squeeze", type=float, default=1.05, help="internal-force scale k")
+    p.add_argument(
+        "--squeeze", type=float, default=None, help="internal-force scale k (default 1.05; 1 own)"
+    )
+    p.add_argument(
+        "--mode",
+        choices=("own", "torques", "pads"),
+        default=None,
+        help="own: an MJCF scene's own model driven by its actuators (default for scenes); "
+        "torques: the hand driven by tau = J^T lambda; pads: force pads",
+    )
+    p.add_argument("--gravity", metavar="X,Y,Z", help="gravity of an MJCF scene [m/s^2]")
     p.add_argument("--object", help="object body of an MJCF scene")
     p.add_argument("--keyframe", help="keyframe of an MJCF scene holding the posture")
     p.add_argument(
@@ -71,14 +81,17 @@ def _scene(args):
             raise InputError(f"no keyframe named {key!r}; the model has {names}")
         qpos = m.key_qpos[k]
     q = qpos[hand.qpos_adr] if args.posture is None else _posture(args.posture)
-    return grasp_at(hand, q, args.object, keyframe=key, name=Path(args.grasp).name)
+    gravity = (
+        None if getattr(args, "gravity", None) is None else _posture(args.gravity, "--gravity")
+    )
+    return grasp_at(hand, q, args.object, keyframe=key, gravity=gravity, name=Path(args.grasp).name)
 
 
-def _posture(text: str) -> np.ndarray:
+def _posture(text: str, flag: str = "--posture") -> np.ndarray:
     try:
         return np.array([float(v) for v in text.split(",")])
     except ValueError as e:
-        raise InputError(f"--posture must be comma-separated numbers, got {text!r}") from e
+        raise InputError(f"{flag} must be comma-separated numbers, got {text!r}") from e
 
 
 def _result_json(res, name, method):
@@ -106,7 +119,7 @@ def _result_json(res, name, method):
 
 
 def run(args: argparse.Namespace) -> int:
-    if not (np.isfinite(args.squeeze) and args.squeeze >= 0):
+    if args.squeeze is not None and not (np.isfinite(args.squeeze) and args.squeeze >= 0):
         raise InputError(f"--squeeze must be a finite number >= 0, got {args.squeeze}")
     if Path(args.grasp).suffix.lower() in (".xml", ".urdf", ".mjcf"):
         sc = _scene(args)
@@ -129,6 +142,7 @@ def run(args: argparse.Namespace) -> int:
         squeeze=args.squeeze,
         hold_factor=not args.no_hold_factor,
         pads=args.pads,
+        mode=args.mode,
         **settings,
     )
     if args.json:

@@ -627,7 +627,7 @@ def verify(
     problem_or_scenario,
     solution,
     *,
-    squeeze: float = 1.05,
+    squeeze: float | None = None,
     hold_factor: bool = True,
     pads: bool = False,
     geometry: str = "pads",
@@ -635,15 +635,22 @@ def verify(
     model_pairs: bool = False,
     max_factor: float = 8.0,
     hold_tolerance: float = 0.01,
+    mode: str | None = None,
     **settings,
 ) -> VerifyResult:
     """Simulate the grasp with ``solution``'s forces in MuJoCo (module docstring).
+
+    ``mode``: ``"own"`` (the default for a :func:`graspforce.mujoco.grasp_at` scenario) runs
+    the user's own model driven by its actuators (:mod:`graspforce.mujoco.own`; squeeze
+    default 1); ``"torques"`` the torque-driven check of this module's docstring (the
+    default for the built-in hand's scenarios); ``"pads"`` the force-controlled pads (the
+    default for a bare ForceProblem; ``pads=True`` is the same).
 
     Args:
         problem_or_scenario: a scenario (``paper_grasp``, ``grasp_at``) or a ForceProblem.
         solution: a found :class:`graspforce.Solution` of that problem (its ``wrench`` is
             the load simulated).
-        squeeze: k of the reported run.
+        squeeze: k of the reported run (default 1.05; 1 in the own-model check).
         hold_factor: also search the smallest k that holds (about 10 more runs).
         pads: simulate force-controlled pads even for a hand-model scenario.
         geometry: hand-model grasps only: ``"pads"`` touches the object with one small
@@ -665,6 +672,30 @@ def verify(
         MissingExtraError: MuJoCo is not installed.
     """
     mujoco()
+    from .contacts import MujocoScenario
+
+    if mode not in (None, "own", "torques", "pads"):
+        raise InputError(f"mode must be 'own', 'torques' or 'pads', got {mode!r}")
+    if mode == "pads":
+        pads = True
+    own = isinstance(problem_or_scenario, MujocoScenario) and not pads and mode != "torques"
+    if mode == "own" and not isinstance(problem_or_scenario, MujocoScenario):
+        raise InputError("mode='own' needs a scenario of graspforce.mujoco.grasp_at")
+    if own:
+        from .own import verify_own
+
+        _check_solution(solution)
+        _check(problem_or_scenario.problem, solution)
+        return verify_own(
+            problem_or_scenario,
+            solution,
+            squeeze=_number("squeeze", 1.0 if squeeze is None else squeeze, 0.0, 1e3),
+            hold_factor=hold_factor,
+            max_factor=_number("max_factor", max_factor, 1.0, 1e3),
+            hold_tolerance=_number("hold_tolerance", hold_tolerance, 1e-4, 1.0),
+            **settings,
+        )
+    squeeze = 1.05 if squeeze is None else squeeze
     opts = _options(settings)
     squeeze = _number("squeeze", squeeze, 0.0, 1e3)
     max_factor = _number("max_factor", max_factor, 1.0, 1e3)
