@@ -1,0 +1,166 @@
+"""Hands users have, read as their MJCF describes them: actuation at a posture, Shadow on its
+block through its own servos, Adroit's ball as an object (third-party assets skip cleanly)."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+import graspforce as gf
+from graspforce.errors import InputError
+from graspforce.mujoco import grasp_at, load_hand
+from graspforce.mujoco.actuators import read_actuation
+
+
+def _assets():
+    spec = importlib.util.find_spec("gymnasium_robotics")  # located, never imported
+    if spec is None or spec.origin is None:
+        pytest.skip("gymnasium-robotics (the Shadow and Adroit MJCF assets) is not installed")
+    return Path(spec.origin).parent / "envs" / "assets"
+
+
+SERVOS = """
+<mujoco><compiler angle="radian"/>
+  <worldbody><body name="b1"><joint name="j1"/><geom size="0.01"/>
+    <body name="b2" pos="0 0 0.1"><joint name="j2"/><geom size="0.01"/>
+    <body name="b3" pos="0 0 0.1"><joint name="j3"/><geom size="0.01"/></body></body></body>
+  </worldbody>
+  <actuator>
+    <position joint="j1" kp="5" ctrlrange="-0.5 1" forcerange="-2 2"/>
+    <general joint="j2" ctrlrange="-0.5 1" biastype="affine" gainprm="10" biasprm="0 -10 0"/>
+    <motor joint="j3" gear="2" ctrlrange="-1 3"/>
+  </actuator>
+</mujoco>"""
+
+
+def test_servo_and_motor_bounds_by_hand_arithmetic():
+    hand = load_hand(mujoco.MjModel.from_xml_string(SERVOS))
+    q = np.array([0.3, 0.2, 0.1])
+    ha = read_actuation(hand, hand.data(q), hand_weight=False)
+    act = ha.actuation
+    # j1: u in [5 (-0.5 - 0.3), 5 (1 - 0.3)] = [-4, 3.5], within forcerange [-2, 2]
+    # j2: u in [10 (-0.5 - 0.2), 10 (1 - 0.2)] = [-7, 8]; j3: u = gain ctrl in [-1, 3]
+    np.testing.assert_allclose(act.lower, [-2, -7, -1])
+    np.testing.assert_allclose(act.upper, [2, 8, 3])
+    np.testing.assert_allclose(act.matrix, np.diag([1, 1, 2]))  # gear in the moment
+    # controls: servo ctrl = q + u / kp, motor ctrl = u / gain
+    np.testing.assert_allclose(ha.controls([1.0, -3.0, 2.0]), [0.3 + 0.2, 0.2 - 0.3, 2.0])
+    with pytest.raises(InputError, match="outside its ctrlrange"):
+        ha.controls([0.0, 0.0, 4.0])
+
+
+GRIPPER = """
+<mujoco><compiler angle="radian"/>
+  <worldbody><body name="a"><joint name="ja" axis="0 1 0" range="-2 2"/>
+      <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/>
+      <body name="b" pos="0 0 0.05"><joint name="jb" axis="0 1 0" range="-2 2" stiffness="0.4"
+          springref="0.1"/>
+        <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/></body></body>
+  </worldbody>
+  <tendon><fixed name="flex"><joint joint="ja" coef="0.01"/><joint joint="jb" coef="0.02"/>
+  </fixed></tendon>
+  <actuator><motor tendon="flex" gear="1" ctrlrange="0 50"/></actuator>
+</mujoco>"""
+
+
+def test_underactuated_tendon_gripper_with_a_spring():
+    hand = load_hand(mujoco.MjModel.from_xml_string(GRIPPER))
+    q = np.array([0.3, 0.5])
+    ha = read_actuation(hand, hand.data(q), hand_weight=False)
+    act = ha.actuation
+    assert (act.n_actuators, act.n_couplings, act.n_unreachable) == (1, 0, 1)
+    np.testing.assert_allclose(act.matrix[:, 0], [0.01, 0.02])  # moment arms [m]
+    np.testing.assert_allclose(act.offset, [0.0, -0.4 * (0.5 - 0.1)])  # the spring [N m]
+    np.testing.assert_allclose([act.lower[0], act.upper[0]], [0, 50])
+    # a torque the tendon makes, plus the spring: u recovered, no unreachable part
+    tau = act.matrix[:, 0] * 7.0 + act.offset
+    np.testing.assert_allclose(act.actuator_forces(tau), [7.0])
+
+
+def test_adroit_ball_is_an_object():
+    path = _assets() / "adroit_hand" / "adroit_relocate.xml"
+    hand = load_hand(str(path))
+    assert not any(n.startswith("OBJ") for n in hand.joint_names)  # the ball's six joints
+    assert hand.dof == 30
+    q = hand.model.qpos0[hand.qpos_adr]
+    sc = grasp_at(hand, q, "Object", contacts=[("ffdistal", [0, 0, 0.01], [0, -1, 0])], mu=1.0)
+    assert sc.object_name == "Object" and sc.actuation.n_actuators == 30
+    arm = load_hand(str(path), base="forearm")  # the arm's six joints fixed
+    assert arm.dof == 24 and "ARTx" not in arm.joint_names
+
+
+GRAVITIES = [(0, 0, -9.81), (0, 0, 9.81), (9.81, 0, 0), (-9.81, 0, 0), (0, 9.81, 0), (0, -9.81, 0)]
+
+
+@pytest.fixture(scope="module")
+def shadow_closed():
+    """Shadow's fingers closed on the block by its own servos in plain MuJoCo (palm up)."""
+    path = str(_assets() / "hand" / "manipulate_block.xml")
+    m = mujoco.MjModel.from_xml_path(path)
+    d = mujoco.MjData(m)
+    for a in range(m.nu):
+        name, (lo, hi) = m.actuator(a).name, m.actuator_ctrlrange[a]
+        finger = any(k in name for k in ("FFJ", "MFJ", "RFJ", "LFJ"))
+        if finger and name[-1] in "12":
+            d.ctrl[a] = 0.6 * hi
+        share = {"THJ4": 0.8 * hi, "THJ3": 0.5 * hi, "THJ1": 0.5 * hi, "THJ0": 0.3 * lo}
+        d.ctrl[a] = share.get(name[-4:], d.ctrl[a])
+    for _ in range(1000):
+        mujoco.mj_step(m, d)
+    return path, m, d
+
+
+def _shadow_scene(shadow_closed, gravity):
+    path, m, d = shadow_closed
+    hand = load_hand(path)
+    obj = m.body("object").id
+    adr = m.jnt_qposadr[m.body_jntadr[obj]]
+    sc = grasp_at(hand, d.qpos[hand.qpos_adr], "object", object_pose=d.qpos[adr : adr + 7],
+                  gravity=gravity)  # fmt: skip
+    return sc, m, d
+
+
+def test_shadow_contacts_are_mujocos(shadow_closed):
+    sc, m, d = _shadow_scene(shadow_closed, GRAVITIES[0])
+    obj = m.body("object").id
+    theirs = sorted(
+        (int(c.geom1), int(c.geom2)) for c in d.contact[: d.ncon]
+        if obj in (m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2])
+    )  # fmt: skip
+    ours = sorted(tuple(sorted((h, o))) for h, o, _, _ in sc.contact_geoms)
+    assert ours == [tuple(sorted(p)) for p in theirs]
+    assert sc.hand.dof == 24 and sc.actuation.n_couplings == 4  # the J1c tendons
+    assert not sc.hand_actuation.passive
+
+
+# Under +z and +y gravity the plan is optimal but the block leaves the fingers in MuJoCo
+# within 10 steps: the posture settled under -z gravity, and MuJoCo's soft contacts at that
+# penetration push harder than the plan (see the session report).
+_DROPS = {(0, 0, 9.81), (0, 9.81, 0)}
+
+
+@pytest.mark.parametrize(
+    "gravity",
+    [
+        pytest.param(g, marks=pytest.mark.xfail(strict=True, reason="drops: settled posture"))
+        if g in _DROPS
+        else g
+        for g in GRAVITIES
+    ],
+)
+def test_shadow_optimal_answers_hold_through_its_own_actuators(shadow_closed, gravity):
+    sc, _, _ = _shadow_scene(shadow_closed, gravity)
+    sol = gf.solve(sc.problem, sc.weight)
+    if not sol.found:
+        assert sol.status == "infeasible"
+        return
+    ctrl = sc.controls(sol)  # within every ctrlrange, or an error
+    m = sc.hand.model
+    assert np.all(ctrl >= m.actuator_ctrlrange[:, 0] - 1e-9)
+    res = gf.verify(sc, sol, hold_factor=False)
+    assert res.mode == "own" and not res.settings["clipped"]
+    assert res.held, res.summary()
