@@ -30,6 +30,7 @@ import numpy as np
 from graspforce.errors import InputError
 
 from ._require import mujoco
+from .physics import ContactCheck, VerifyResult, _contact_forces, _DriftWatch, _hold_factor, _scaled
 
 __all__ = ["OWN_DEFAULTS", "verify_own"]
 
@@ -101,8 +102,6 @@ class _Own:
         return ctrl, None, clipped
 
     def run(self, lam, wrench):
-        from .physics import _contact_forces, _DriftWatch
-
         mj = mujoco()
         m, sc = self.model, self.sc
         d = mj.MjData(m)
@@ -159,8 +158,6 @@ def verify_own(
 ):
     """Simulate ``sc``'s own MuJoCo model with ``solution`` made by its actuators (module
     docstring); a :class:`graspforce.mujoco.physics.VerifyResult` with ``mode == "own"``."""
-    from .physics import ContactCheck, VerifyResult, _hold_factor, _scaled
-
     opts = _options(settings)
     sim = _Own(sc, opts)
     sim.max_drift, sim.max_rot = opts["max_drift_mm"], opts["max_rotation_deg"]

@@ -682,8 +682,11 @@ def verify(
     if mode == "own" and not isinstance(problem_or_scenario, MujocoScenario):
         raise InputError("mode='own' needs a scenario of graspforce.mujoco.grasp_at")
     if own:
-        from .own import verify_own
+        # own.py builds on this module's result types and helpers; it is looked up at call
+        # time so that the import graph stays one-way (own -> physics)
+        import importlib
 
+        verify_own = importlib.import_module(f"{__package__}.own").verify_own
         _check_solution(solution)
         _check(problem_or_scenario.problem, solution)
         return verify_own(
