@@ -163,11 +163,13 @@ def test_coupled_actuation_uses_the_actuator_jacobian():
     sc = grasp_at(hand, q, "object", contacts=[("b", [0, 0, 0.05], [1, 0, 0])], mu=0.5)
     mom = np.array([[2.0, 1.0], [0.0, 1.0]])  # tendon gear x coef; the joint motor
     np.testing.assert_allclose(hand.moment_matrix(hand.data(q)), mom, atol=1e-12)
-    # f = J_a^T lambda satisfies M^T f = J^T lambda for any lambda
+    # the problem's Jacobian is the joint Jacobian (tau = J^T lambda); its actuator rows
+    # f = J_u^T lambda satisfy M^T f = J^T lambda for any lambda
+    np.testing.assert_array_equal(sc.problem.jacobian, sc.joint_jacobian)
+    rows = sc.problem.limit_rows
     lam = np.array([1.0, 0.2, -0.3])
-    np.testing.assert_allclose(
-        mom.T @ (sc.problem.jacobian.T @ lam), sc.joint_jacobian.T @ lam, atol=1e-12
-    )
+    f = rows.matrix[:, rows.actuators].T @ lam
+    np.testing.assert_allclose(mom.T @ f, sc.joint_jacobian.T @ lam, atol=1e-12)
 
 
 def test_underactuated_tendon_hand_has_an_equality_row():

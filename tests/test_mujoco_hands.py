@@ -158,6 +158,9 @@ def test_shadow_optimal_answers_hold_through_its_own_actuators(shadow_closed, gr
     if not sol.found:
         assert sol.status == "infeasible"
         return
+    # the problem is on the joint Jacobian: joint torques, and u from the actuation
+    np.testing.assert_allclose(sol.joint_torques, sc.joint_torques(sol))
+    np.testing.assert_allclose(sol.actuator_forces, sc.actuator_forces(sol))
     ctrl = sc.controls(sol)  # within every ctrlrange, or an error
     m = sc.hand.model
     assert np.all(ctrl >= m.actuator_ctrlrange[:, 0] - 1e-9)

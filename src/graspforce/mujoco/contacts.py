@@ -383,23 +383,9 @@ def _contact(item, model, mu, torsion, k):
 
 
 def _force_problem(grasp, jac, act):
-    """The force problem with the hand's actuation: ``ForceProblem(actuation=)`` when the
-    core has it; until then the same rows stated as torque rows on λ
-    (:meth:`graspforce.Actuation.limit_rows`, equality rows as equal bounds)."""
-    if act is None:
-        return ForceProblem(grasp, jacobian=jac)
-    try:
-        return ForceProblem(grasp, jacobian=jac, actuation=act)
-    except TypeError:
-        pass
-    ju, lo, hi = act.limit_rows(jac)
-    jn, b = act.equality_rows(jac)
-    return ForceProblem(
-        grasp,
-        jacobian=np.hstack([ju, jn]),
-        torque_lower=np.concatenate([lo, b]),
-        torque_upper=np.concatenate([hi, b]),
-    )
+    """The force problem on the hand's joint Jacobian (τ = Jᵀλ, so ``sol.joint_torques`` are
+    joint torques) with the hand's actuation (``actuation=``; None: torques unlimited)."""
+    return ForceProblem(grasp, jacobian=jac, actuation=act)
 
 
 def _own_object(hand: MujocoHand, obj: int) -> MujocoHand:
