@@ -19,9 +19,10 @@ from _random_grasps import inside_force, random_grasp
 from _tendon_gripper import tendon_gripper
 from graspforce.errors import DimensionError, InputError
 
-#: the methods that honour an actuation (each must agree with the hand computation)
-HONOUR = ("socp", "lmi", "socp_sum")
-QUADRATIC = ("socp", "lmi")
+#: the methods that decide every load of an actuated problem (optimal or infeasible with a
+#: ray); every registered method honours an actuation, barrier only without equality rows
+DECIDE = ("socp", "lmi", "socp_sum", "linear", "nonlinear", "realtime")
+QUADRATIC = ("socp", "lmi", "nonlinear", "realtime", "rnn")
 
 
 def _load(W: float) -> np.ndarray:
@@ -32,6 +33,8 @@ def _load(W: float) -> np.ndarray:
 @pytest.mark.parametrize("method", QUADRATIC)
 @pytest.mark.parametrize("W", [0.0, 0.6, 1.2])
 def test_tendon_gripper_grip_is_the_hand_computed_one(method, W):
+    if method == "rnn" and W != 0.6:
+        pytest.skip("one load for the slow network")
     tg = tendon_gripper()
     sol = gf.solve(tg.problem, _load(W), method=method)
     assert sol.found, sol.info
@@ -45,15 +48,17 @@ def test_tendon_gripper_grip_is_the_hand_computed_one(method, W):
     assert res["actuator_violation"] == 0.0
 
 
-def test_the_grip_does_not_grow_with_the_load_of_the_sum_objective():
-    # socp_sum minimises the normal forces: the mechanism leaves it nothing to choose either
+@pytest.mark.parametrize("method", ["socp_sum", "linear"])
+def test_the_grip_does_not_grow_with_the_load_of_the_sum_objective(method):
+    # socp_sum and linear minimise the normal forces: the mechanism leaves them nothing to
+    # choose either (linear's polygon has an edge along t, so mu is met exactly there)
     tg = tendon_gripper()
-    sol = gf.solve(tg.problem, _load(1.0), method="socp_sum")
+    sol = gf.solve(tg.problem, _load(1.0), method=method)
     assert sol.found, sol.info
     assert sol.objective == pytest.approx(2 * tg.grip, rel=1e-7)
 
 
-@pytest.mark.parametrize("method", HONOUR)
+@pytest.mark.parametrize("method", DECIDE)
 def test_a_load_beyond_the_grip_is_infeasible_with_a_ray(method):
     tg = tendon_gripper()
     W_max = 2 * 0.5 * tg.grip  # W / 2 <= mu n*
@@ -100,7 +105,7 @@ def _fully_actuated_twin(p: gf.ForceProblem) -> gf.ForceProblem:
     return gf.ForceProblem(p.grasp, jacobian=p.jacobian, actuation=act)
 
 
-@pytest.mark.parametrize("method", HONOUR)
+@pytest.mark.parametrize("method", sorted(gf.methods()))
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_fully_actuated_equals_the_torque_limits(method, seed):
     rg = random_grasp(seed, 4, "hard", binding=True)
@@ -112,9 +117,13 @@ def test_fully_actuated_equals_the_torque_limits(method, seed):
     np.testing.assert_allclose(b.lam, a.lam, atol=1e-6 * np.abs(a.lam).max())
     np.testing.assert_allclose(b.actuator_forces, a.joint_torques, atol=1e-9)
     ca, cb = a.certificate, b.certificate
-    assert ca.binding_torques.size > 0  # the case is one where limits bind
+    if ca is None:  # barrier: no certificate, the forces above are the comparison
+        assert cb is None
+        return
+    if method == "socp":
+        assert ca.binding_torques.size > 0  # the case is one where limits bind
     np.testing.assert_array_equal(cb.binding_actuators, ca.binding_torques)
-    scale = np.abs(ca.torque_upper_multipliers - ca.torque_lower_multipliers).max()
+    scale = max(np.abs(ca.torque_upper_multipliers - ca.torque_lower_multipliers).max(), 1e-300)
     np.testing.assert_allclose(
         cb.actuator_upper_multipliers - cb.actuator_lower_multipliers,
         ca.torque_upper_multipliers - ca.torque_lower_multipliers,
@@ -133,19 +142,25 @@ def test_fully_actuated_infeasible_like_the_torque_limits():
 
 
 # ------------------------------------------------------------------ synergies A = S
-def _synergy_case(seed: int, n: int = 5, k: int = 6, p: int = 2, model: str = "hard"):
-    """A = S (k, p) synergies, springs tau_0, limits |u| <= 1.2 |u_0| + 0.1, built around a
-    lambda_0 inside the cones and u_0 in the box: feasible by construction."""
+def _synergy_case(
+    seed: int, n: int = 5, k: int = 6, p: int = 2, model: str = "hard", couplings: int = 0
+):
+    """A = S (k, p) synergies, r rigid couplings C (k, r), springs tau_0, limits
+    |u| <= 1.2 |u_0| + 0.1, built around a lambda_0 inside the cones, u_0 in the box and any
+    eta_0: tau_0 = J^T lambda_0 - S u_0 - C eta_0, feasible by construction."""
     rng = np.random.default_rng(seed)
     rg = random_grasp(seed, n, model)
     base = rg.problem
     J = rng.normal(scale=0.03, size=(base.n_vars, k))
     S = rng.normal(size=(k, p))
+    C = rng.normal(size=(k, couplings)) if couplings else None
     lam0 = inside_force(rng, base)
     u0 = rng.normal(size=p)
     tau0 = J.T @ lam0 - S @ u0
+    if C is not None:
+        tau0 -= C @ rng.normal(size=couplings)
     hi = np.abs(u0) * 1.2 + 0.1
-    act = gf.Actuation(S, -hi, hi, offset=tau0)
+    act = gf.Actuation(S, -hi, hi, couplings=C, offset=tau0)
     prob = gf.ForceProblem(base.grasp, jacobian=J, actuation=act)
     return prob, -base.G @ lam0
 
@@ -182,9 +197,14 @@ def _cvxpy_actuated(p: gf.ForceProblem, g: np.ndarray):
 
 
 @pytest.mark.parametrize("method", QUADRATIC)
-@pytest.mark.parametrize(("seed", "model"), [(0, "hard"), (1, "hard"), (2, "soft")])
-def test_synergies_match_cvxpy(seed, model, method):
-    prob, g = _synergy_case(seed, model=model)
+@pytest.mark.parametrize(
+    ("seed", "model", "couplings"), [(0, "hard", 0), (1, "hard", 0), (2, "soft", 0), (4, "hard", 2)]
+)
+def test_synergies_match_cvxpy(seed, model, couplings, method):
+    if method == "rnn" and model == "soft":
+        pytest.skip("rnn spends its evaluation budget on this soft case (50000 evaluations)")
+    prob, g = _synergy_case(seed, model=model, couplings=couplings)
+    assert prob.actuation.n_couplings == couplings
     status, lam, u, value = _cvxpy_actuated(prob, g)
     sol = gf.solve(prob, g, method=method)
     assert status == "optimal" and sol.found, sol.info
@@ -219,6 +239,38 @@ def test_synergy_limits_bind_and_are_named():
     assert sol.objective == pytest.approx(value, rel=1e-6)
     np.testing.assert_array_equal(sol.certificate.binding_actuators, [j])
     assert sol.actuator_forces[j] == pytest.approx(0.7 * u[j], rel=1e-6)
+
+
+def test_the_certificate_checks_the_actuation_rows():
+    tg = tendon_gripper()
+    g = _load(0.6)
+    sol = gf.solve(tg.problem, g)
+    cert = sol.certificate
+    assert cert.holds and cert.equality_multipliers.size == 2
+    k = tg.problem.n_joints
+    eq = cert.equality_multipliers
+    up = np.concatenate([cert.torque_upper_multipliers, cert.actuator_upper_multipliers,
+                         np.maximum(eq, 0)])  # fmt: skip
+    lo = np.concatenate([cert.torque_lower_multipliers, cert.actuator_lower_multipliers,
+                         np.maximum(-eq, 0)])  # fmt: skip
+    again = gf.Certificate.from_multipliers(tg.problem, g, sol.lam, cert.equilibrium_multipliers,
+                                            lo, up)  # fmt: skip
+    assert again.holds
+    up[k + 2 :], lo[k + 2 :] = 0.0, 0.0  # without the equality rows' multipliers: no proof
+    wrong = gf.Certificate.from_multipliers(tg.problem, g, sol.lam, cert.equilibrium_multipliers,
+                                            lo, up)  # fmt: skip
+    assert not wrong.holds and max(wrong.dual_residual, wrong.duality_gap) > 1e-3
+    # a squeeze 1 % harder keeps the object's equilibrium but not the mechanism's
+    squeezed = sol.lam.copy()
+    squeezed[[0, 3]] *= 1.01
+    bad = gf.Certificate.from_primal(tg.problem, g, squeezed)
+    assert not bad.holds and bad.primal_residual > 1e-4
+    off = gf.Solution(tg.problem, g, squeezed, "optimal", "test")
+    assert not off.check()
+    assert off.residuals()["equality_residual"] == pytest.approx(
+        np.abs(tg.problem.limit_rows.excess(squeezed)).max()
+    )
+    assert off.residuals()["equality_residual"] > 1e-4
 
 
 # ------------------------------------------------------------------ the problem
@@ -274,8 +326,99 @@ def test_no_actuation_reports_no_actuator_forces():
     assert "actuator_violation" not in sol.residuals()
 
 
-@pytest.mark.parametrize("method", sorted(set(gf.methods()) - set(HONOUR) - {"realtime"}))
-def test_methods_that_do_not_pose_the_actuation_refuse_it(method):
+def test_barrier_refuses_equality_rows_by_name():
     tg = tendon_gripper()
-    with pytest.raises(InputError, match=f"{method!r} does not support an actuation"):
-        gf.solve(tg.problem, _load(0.5), method=method)
+    with pytest.raises(InputError, match="'barrier' takes an actuation's actuator limits but not"):
+        gf.solve(tg.problem, _load(0.5), method="barrier")
+
+
+def test_a_method_that_does_not_pose_the_actuation_refuses_it():
+    from graspforce.solvers.base import MethodSolver
+
+    class Plain(MethodSolver):  # a method written before actuations (the default)
+        name = "plain"
+
+    tg = tendon_gripper()
+    with pytest.raises(InputError, match="'plain' does not support an actuation model"):
+        Plain(tg.problem)
+    Plain(gf.ForceProblem(tg.problem.grasp, jacobian=tg.problem.jacobian))  # no actuation: fine
+
+
+# ------------------------------------------------------------------ realtime and batches
+def test_realtime_kernel_takes_the_actuation_rows_itself():
+    # the equality rows go to the compiled kernel as lower == upper pairs: no socp fallback
+    tg = tendon_gripper()
+    rs = gf.RealtimeSolver(tg.problem)
+    for W in (0.0, 0.6, 1.2):
+        sol = rs.solve(_load(W))
+        assert sol.found and sol.certificate.holds
+        np.testing.assert_allclose(sol.normal_forces, [tg.grip] * 2, rtol=1e-7)
+    assert rs.solve(_load(1.6)).status == "infeasible"
+    assert rs.stats["fallback"] == 0
+
+
+def test_solve_many_compiles_members_with_an_actuation():
+    items, loads = [], []
+    for seed in range(3):
+        prob, g = _synergy_case(seed)
+        items.append(prob)
+        loads.append(g)
+    tg = tendon_gripper()
+    items += [tg.problem, tg.problem]
+    loads += [_load(1.0), _load(2.0)]
+    res = gf.solve_many(items, np.array(loads))
+    assert not res.fallback.any()  # every member on the compiled path
+    for i, (p, g) in enumerate(zip(items, loads)):
+        ref = gf.solve(p, g)
+        assert res.status[i] == ref.status
+        if ref.found:
+            assert res.objective[i] == pytest.approx(ref.objective, rel=1e-7)
+            np.testing.assert_allclose(res.forces[i], ref.lam, atol=1e-5 * np.abs(ref.lam).max())
+
+
+# ------------------------------------------------------------------ the analysis layer
+def test_capacity_of_the_tendon_gripper_is_its_friction_on_the_fixed_grip():
+    tg = tendon_gripper()
+    cap = gf.analysis.capacity(tg.problem, (0, -1, 0))
+    assert cap.status == "optimal"
+    assert cap.scale == pytest.approx(2 * 0.5 * tg.grip, rel=1e-8)  # W / 2 = mu n*
+    assert cap.sliding == (0, 1) and cap.binding_actuators == ()
+    tight = tendon_gripper(u_max=tg.tension * (1 + 1e-9))
+    cap = gf.analysis.capacity(tight.problem, (0, -1, 0))
+    assert cap.binding_actuators == ((0, "upper"), (1, "upper"))
+
+
+@pytest.mark.parametrize("direction", [(1, 0, 0), (0, 1, 0, 0, 0, 0.01), (0, 0, 1)])
+def test_capacity_fully_actuated_equals_the_torque_limits(direction):
+    rg = random_grasp(1, 4, "hard", binding=True)
+    a = gf.analysis.capacity(rg.problem, direction, base=rg.wrench)
+    b = gf.analysis.capacity(_fully_actuated_twin(rg.problem), direction, base=rg.wrench)
+    assert a.status == b.status
+    if a.status == "optimal":
+        assert b.scale == pytest.approx(a.scale, rel=1e-7)
+        assert b.binding_actuators == a.binding_torques
+
+
+def test_an_underactuated_hand_controls_fewer_internal_forces():
+    prob, _ = _synergy_case(0)  # 6 joints, 2 synergies, 5 hard contacts: null(G) is 9-D
+    plain = gf.ForceProblem(prob.grasp, jacobian=prob.jacobian)
+    act = prob.actuation
+    full = plain.with_options(actuation=gf.Actuation(np.eye(6), [-1] * 6, [1] * 6))
+    c = gf.analysis.controllable_internal_forces
+    basis = {name: c(q, 1e4, 10.0) for name, q in (("joints", plain), ("A=I", full),
+                                                     ("A=S", prob))}  # fmt: skip
+    assert basis["joints"].shape[1] == 6 and basis["A=I"].shape[1] == 6
+    assert basis["A=S"].shape[1] == act.n_actuators == 2
+    # the synergies' internal forces are among the joints' ones
+    B = basis["joints"]
+    np.testing.assert_allclose(B @ (B.T @ basis["A=S"]), basis["A=S"], atol=1e-9)
+
+
+def test_gradients_and_robustness_refuse_an_actuation():
+    tg = tendon_gripper()
+    with pytest.raises(InputError, match="gradients does not support an actuation"):
+        gf.analysis.gradients(tg.problem, _load(0.5))
+    from graspforce.robustness.perturb import GraspModel
+
+    with pytest.raises(InputError, match="robustness does not support an actuation"):
+        GraspModel("gripper", tg.problem, _load(0.5), None)
