@@ -9,6 +9,7 @@ does not import it; the first function that needs it does, and raises
 * :func:`export` (:mod:`.mjcf`): any graspforce scenario as an MJCF file.
 * :func:`verify` (:mod:`.physics`): simulate the grasp with the computed forces: held or not.
 * :func:`verify_plan` (:mod:`.trajectory`): simulate a manipulation plan: held the whole way?
+* :func:`hold` (:mod:`.closed_loop`): the realtime solver in the loop while the load changes.
 """
 
 from __future__ import annotations
@@ -16,11 +17,13 @@ from __future__ import annotations
 import importlib
 
 __all__ = [
+    "HoldRecord",
     "MujocoHand",
     "MujocoScenario",
     "VerifyResult",
     "export",
     "grasp_at",
+    "hold",
     "load_hand",
     "to_mjcf",
     "verify",
@@ -28,6 +31,8 @@ __all__ = [
 ]
 
 _WHERE = {
+    "HoldRecord": "closed_loop",
+    "hold": "closed_loop",
     "MujocoHand": "hand",
     "load_hand": "hand",
     "MujocoScenario": "contacts",
