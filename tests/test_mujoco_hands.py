@@ -137,16 +137,25 @@ def test_shadow_contacts_are_mujocos(shadow_closed):
     assert not sc.hand_actuation.passive
 
 
-# Under +z and +y gravity the plan is optimal but the block leaves the fingers in MuJoCo
-# within 10 steps: the posture settled under -z gravity, and MuJoCo's soft contacts at that
-# penetration push harder than the plan (see the session report).
+# Under +z and +y gravity the plan is optimal but MuJoCo drops the block (drift ~100 mm).
+# Measured causes (session report): the grasp is statically indeterminate (the palm's 8
+# contact rows act on 2 wrist joints, the thumb's proximal contact's 4 rows on 2 joints), so
+# the actuators fix J^T lambda but not lambda; MuJoCo's compliance picks another lambda.  With
+# the block held fixed and the actuators making exactly the plan's u (controls recomputed
+# every step), the contacts settle to a net force on the block of (0.20, 0.26, 0.18) N under
+# +z and (-0.03, 0.69, 0.01) N under +y, against its 0.70 N weight: released, it goes.  Not
+# the friction cone (elliptic cones, friction_safety 1.73, no-slip: still dropped), not the
+# servos' compliance (force-source controls, the closed loop mujoco.hold: still dropped); the
+# fixture's closing servos themselves drop the block when closed under +z or +y gravity.
 _DROPS = {(0, 0, 9.81), (0, 9.81, 0)}
 
 
 @pytest.mark.parametrize(
     "gravity",
     [
-        pytest.param(g, marks=pytest.mark.xfail(strict=True, reason="drops: settled posture"))
+        pytest.param(
+            g, marks=pytest.mark.xfail(strict=True, reason="drops: indeterminate grasp, see above")
+        )
         if g in _DROPS
         else g
         for g in GRAVITIES
