@@ -11,7 +11,8 @@ import pytest
 from _mj_models import PINCH
 from graspforce.cli import main
 
-pytest.importorskip("mujoco")
+pytestmark = pytest.mark.mujoco  # MuJoCo loads and simulates in every test
+
 
 #: the pads touch the 40 mm cube 0.1 mm deep at this posture (a keyframe: the CLI's default)
 KEY = '<keyframe><key name="grasp" qpos="0.0201 0.0201 0 0 0 1 0 0 0"/></keyframe>'

@@ -6,7 +6,6 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -14,6 +13,9 @@ import graspforce as gf
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
 from graspforce.mujoco.actuators import read_actuation
+
+pytestmark = pytest.mark.mujoco  # MuJoCo loads and simulates in every test
+mujoco = pytest.importorskip("mujoco")
 
 
 def _assets():

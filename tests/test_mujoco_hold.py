@@ -5,13 +5,15 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import mujoco
 import numpy as np
 import pytest
 
 from _mj_models import PINCH
 from graspforce.errors import DimensionError, InputError
 from graspforce.mujoco import grasp_at, hold, load_hand
+
+pytestmark = pytest.mark.mujoco  # MuJoCo loads and simulates in every test
+mujoco = pytest.importorskip("mujoco")
 
 MU, MASS, EXTRA, ETA = 0.5, 0.05, 1.0, 1.2
 

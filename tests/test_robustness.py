@@ -172,6 +172,7 @@ def test_friction_uncertainty_draws_and_effect():
     assert known.curves.p_f.max() == 0
 
 
+@pytest.mark.cvxpy
 def test_grip_factor_agrees_with_bisection():
     import cvxpy as cp
 
@@ -219,6 +220,7 @@ def test_settle_load_removes_moment_about_contact_line():
     assert np.allclose(settle_load(prob.G, g, 0)[0], g)
 
 
+@pytest.mark.slow
 def test_worker_count_does_not_change_result():
     src = (tripod(), G_LOAD)
     kw = dict(

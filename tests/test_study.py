@@ -9,6 +9,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from _extras import require, skip_unless
 from graspforce.cli import main
 from graspforce.errors import InputError
 from graspforce.study import (
@@ -109,6 +110,8 @@ def test_study_writes_every_column(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ["results.parquet"]
 
 
+@pytest.mark.slow
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_reproducible_same_seed(tmp_path):
     grid = small_grid(methods=["socp", "linear", "nonlinear"], seed=7)
     a = run_study(grid, tmp_path / "a", progress=False).to_pandas()
@@ -134,6 +137,7 @@ def test_row_independent_of_solve_history(scenarios):
             assert fwd["found"].any()
 
 
+@pytest.mark.usefixtures("compiled_nonlinear")
 def test_real_scenarios_subset_via_cli(tmp_path, capsys):
     out = tmp_path / "res"
     code = main(
@@ -163,8 +167,9 @@ def test_real_scenarios_subset_via_cli(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------ executors
+@pytest.mark.slow
 def test_dask_and_local_identical_rows(tmp_path):
-    distributed = pytest.importorskip("distributed")
+    distributed = require("distributed")
     grid = small_grid(methods=["socp", "linear"], seed=3)
     local = run_study(grid, None, progress=False).to_pandas()
     with distributed.LocalCluster(
@@ -177,6 +182,7 @@ def test_dask_and_local_identical_rows(tmp_path):
     assert res.executor.startswith("dask")
 
 
+@pytest.mark.slow
 def test_local_processes_identical_rows():
     grid = small_grid(grasps=["tip", "tripod"], methods=["socp", "linear"], segments=[4])
     one = run_study(grid, None, progress=False).to_pandas()
@@ -196,7 +202,11 @@ def _no_results(root) -> None:
         (["--methods", "socp", "quadratic"], "unknown method 'quadratic'"),
         (["--grasps", "power"], "unknown grasp 'power'"),
         (["--models", "squishy"], "unknown contact model 'squishy'"),
-        (["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1"], "cannot reach the Dask"),
+        pytest.param(
+            ["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1"],
+            "cannot reach the Dask",
+            marks=skip_unless("distributed"),  # without it: "--scheduler needs Dask distributed"
+        ),
         (["--scheduler", "127.0.0.1"], "scheduler must be an address"),
         (["--quick", "--magnitudes", "5"], "--quick sets the magnitudes"),
     ],

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from ..core.checks import check_vector
+from ..core.checks import check_vector, unit_vector
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 from ..core.solution import Solution
@@ -210,8 +210,8 @@ class CapacitySolver:
             return Capacity(
                 p, d, g0, float("nan"), "infeasible", info={"reason": self._base_reason}
             )
-        norm = float(np.linalg.norm(d))
-        du = d / norm
+        du = unit_vector("direction", d, d.shape[0])  # scaled before squaring: any size
+        norm = float(d @ du)  # ||d|| without squaring d (1e200 or 1e-200 entries)
         inside = self._Ur @ (self._Ur.T @ du)
         if np.linalg.norm(du - inside) > 1e-9:
             return Capacity(

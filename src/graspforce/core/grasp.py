@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import InputError
-from .checks import check_vector
+from .checks import check_coordinates
 from .contact import Contact
 
 __all__ = [
@@ -121,7 +121,7 @@ class Grasp:
                     f"got {type(c).__name__}"
                 )
         self.contacts: tuple[Contact, ...] = contacts
-        self.center = check_vector("grasp center", center, 3)
+        self.center = check_coordinates("grasp center [m]", center)
         self.center.setflags(write=False)
 
     def __repr__(self) -> str:
@@ -148,12 +148,18 @@ class Grasp:
 
     @cached_property
     def _grasp_matrix(self) -> np.ndarray:
-        blocks = []
-        for c in self.contacts:
-            g = c.wrench_basis.copy()
-            g[3:, :3] = skew(c.position - self.center) @ c.frame
-            blocks.append(g)
-        out = np.hstack(blocks)
+        # vectorised over the contacts (a grasp file may hold 10^5 of them): column j of
+        # contact i is [R_i e_j; (p_i - c) x R_i e_j], and a soft contact's 4th is [0; n_i]
+        frames = self.frames  # (n_c, 3, 3)
+        arm = np.array([c.position for c in self.contacts]) - self.center  # (n_c, 3)
+        moments = np.cross(arm[:, :, None], frames, axis=1)  # (n_c, 3, 3)
+        starts = block_offsets(self.sizes)[:-1]
+        out = np.zeros((6, int(self.sizes.sum())))
+        for j in range(3):
+            out[:3, starts + j] = frames[:, :, j].T
+            out[3:, starts + j] = moments[:, :, j].T
+        soft = self.sizes == 4
+        out[3:, starts[soft] + 3] = frames[soft, :, 0].T
         out.setflags(write=False)
         return out
 

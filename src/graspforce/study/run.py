@@ -18,6 +18,7 @@ settings give equal rows (``solve_time`` aside).
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib
 import os
 import platform
@@ -34,7 +35,7 @@ import numpy as np
 from .. import __version__
 from ..errors import GraspForceError, InputError
 from ..io.atomic import ensure_writable_dir
-from ..parallel import check_workers, map_chunks
+from ..parallel import WARMUP_LABEL, check_workers, map_chunks
 from .grid import (
     DEFAULT_MAGNITUDES,
     GRASPS,
@@ -56,6 +57,7 @@ __all__ = [
     "load_provider",
     "run_study",
     "solve_chunk",
+    "warm_up",
 ]
 
 RESULTS_FILE = "results.parquet"
@@ -261,6 +263,50 @@ def solve_chunk(chunk: Chunk) -> dict[str, list[Any]]:
     return cols
 
 
+def warm_up(variants: tuple[Variant, ...], setups: tuple[tuple[Any, ...], ...] = ()) -> float:
+    """Set up and run every method variant once on a small grasp, and set up the study's
+    scenarios ``setups`` ((provider, grasp, model, n_magnitudes, share_dir) each: inverse
+    kinematics and loads, cached for this thread's chunks); returns the seconds taken.
+
+    Each study worker runs this before its first chunk (:meth:`graspforce.parallel.Executor.map`'s
+    ``warmup``): a method that numba compiles on first use (``nonlinear``'s interior-point
+    loop: ~70 s after an install, then a cache load) compiles here, under the progress bar's
+    "compiling" phase, instead of inside a chunk whose time the bar's estimate would
+    extrapolate.  Two hard contacts and one soft one (the types every grasp uses), a torque
+    row, a load it holds.  The methods' own one-line compile notices are silenced (the bar
+    says it).  A failure here is left to the chunks, which report it as rows.  Local workers
+    share their set-ups (study/share.py: one builds a grasp, the others wait for it and load
+    it), so each starts at another place of the list (its pid decides): they build
+    different grasps at the same time.
+    """
+    import io
+
+    from ..core.contact import Contact
+    from ..core.grasp import Grasp
+    from ..core.problem import ForceProblem
+    from ..solvers import get_solver
+
+    start = time.perf_counter()
+    contacts = [
+        Contact([0.0, -0.02, 0.0], [0.0, 1.0, 0.0], mu=0.8),
+        Contact([0.0, 0.02, 0.0], [0.0, -1.0, 0.0], mu=0.8, model="soft", torsion=0.005),
+        Contact([0.02, 0.0, 0.0], [-1.0, 0.0, 0.0], mu=0.8),
+    ]
+    jac = np.eye(10)[:, :3]
+    problem = ForceProblem(
+        Grasp(contacts), jacobian=jac, torque_lower=-5 * np.ones(3), torque_upper=5 * np.ones(3)
+    )
+    with contextlib.redirect_stderr(io.StringIO()):
+        for v in variants:
+            with contextlib.suppress(GraspForceError):
+                get_solver(problem, v.method, **v.options).solve([0, 0, -1.0, 0, 0, 0])
+    first = os.getpid() % len(setups) if setups else 0
+    for setup in setups[first:] + setups[:first]:
+        with contextlib.suppress(GraspForceError):
+            _loads(*setup)
+    return time.perf_counter() - start
+
+
 # ------------------------------------------------------------------ driver
 def build_chunks(grid: StudyGrid) -> list[Chunk]:
     """The grid's chunks in grid order (grasp, model, variant, direction)."""
@@ -388,9 +434,16 @@ def run_study(
     perm = _schedule(work)
     load_start = _load_average()
     t0 = time.perf_counter()
+    variants = tuple({c.variant: None for c in work})  # once each, in grid order
     with _share_dir(scheduler is None and n_workers > 1) as share:
         # local processes set each grasp up once between them (study/share.py)
         todo = [replace(work[i], share_dir=share) for i in perm]
+        # Dask workers may be on other machines, each would build every grasp: they set up
+        # in their chunks
+        setups = () if scheduler is not None else tuple(
+            {(c.scenarios, c.grasp, c.model, c.n_magnitudes, share): None for c in work}
+        )  # fmt: skip
+        label = WARMUP_LABEL + (", setting up the grasps" if setups else "")
         parts_perm = map_chunks(
             solve_chunk,
             todo,
@@ -400,6 +453,8 @@ def run_study(
             progress=progress,
             timeout=scheduler_timeout,
             weights=[_cost(work[i]) for i in perm],  # the bar's time estimate follows the cost
+            warmup=functools.partial(warm_up, variants, setups),
+            warmup_label=label,
         )
     wall = time.perf_counter() - t0
     parts: list[Any] = [None] * len(work)
