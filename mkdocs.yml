@@ -104,6 +104,9 @@ nav:
       - Barrier benchmark: barrier.md
   - Your own hand (MuJoCo):
       - hands.md
+      - Shadow Dexterous Hand: hands/shadow.md
+      - Adroit hand: hands/adroit.md
+      - An underactuated tendon gripper: hands/tendon-gripper.md
       - Paper grasps verified: mujoco/verify_paper.md
   - Performance: performance.md
   - Command line: cli.md
