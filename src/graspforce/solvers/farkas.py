@@ -26,6 +26,8 @@ so nu = w / row_scale as in :meth:`ConicForm.multipliers`):
     subject to D_i^-1 (G^T y + A_lim^T w)_i in SOC  (z in K*, exactly, per contact)
                w >= 0,   |y_k| <= 1 / ||G_k,:||_inf,   w <= 1     (a normalisation)
 
+(on an actuation's equality rows w is free: -1 <= w <= 1 there)
+
 It is always feasible (x = 0) and bounded, and an interior-point method solves it to
 accuracy ~1e-10 in b whatever the load: b* > 0 exactly when the load is infeasible, so a
 load past the boundary by a relative 1e-6 has b* ~ 1e-6 (measured) and a ray whose cone
@@ -77,7 +79,11 @@ class RayLP:
         rows = [cone, -eye[6:], eye, -box_y]
         self._A = sparse.vstack(rows, format="csc")
         self._m = p.n_vars
-        self._b0 = np.concatenate([np.zeros(self._m), np.zeros(n_lim), np.ones(n), np.ones(6)])
+        # w >= 0 on the inequality rows; an actuation's equality rows (the first e limit
+        # rows, zero cone) have a free dual: -1 <= w <= 1 there
+        self._e = e = form.n_equality_rows
+        w_floor = np.concatenate([np.ones(e), np.zeros(n_lim - e)])
+        self._b0 = np.concatenate([np.zeros(self._m), w_floor, np.ones(n), np.ones(6)])
         self._normal = p.normal_index
         self._cones = [*friction_cones(p.sizes), clarabel.NonnegativeConeT(n_lim + n + 6)]
         self._solver: Any = None
@@ -92,7 +98,7 @@ class RayLP:
         x = self._S * np.array(result.x)
         # w >= 0 holds for Clarabel's slack, not always to the last bit for x itself: a
         # negative w of 1e-12 would void the ray, a clipped one moves z by as little
-        x[6:] = np.maximum(x[6:], 0.0)
+        x[6 + self._e :] = np.maximum(x[6 + self._e :], 0.0)
         return map_status(result.status), x, -float(c @ np.array(result.x))
 
 
