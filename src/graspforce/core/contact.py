@@ -39,9 +39,11 @@ from .checks import (
     check_vector,
     unit_vector,
 )
+from .contact_model import ContactModel
 
 __all__ = [
     "Contact",
+    "ContactModel",
     "cone_margin",
     "cone_scaling",
     "contact_frame",
@@ -53,7 +55,8 @@ __all__ = [
 ]
 
 Model = Literal["hard", "soft"]
-_MODELS = ("hard", "soft")
+#: "hard"/"soft" -> the ContactModel (a dict look-up: the grasp-file loader builds 10^5 contacts)
+_MODEL_NAMED = {m.value: m for m in ContactModel}
 
 
 def contact_frame(normal: np.ndarray, tangent: np.ndarray | None = None) -> np.ndarray:
@@ -129,7 +132,8 @@ class Contact:
     position : (3,) [m] contact point, in the grasp's frame.
     normal : (3,) unit (or normalisable) normal pointing into the object.
     mu : friction coefficient, in :data:`graspforce.core.checks.COEFFICIENT_RANGE` ([1e-6, 1e6]).
-    model : ``"hard"`` (point contact with friction) or ``"soft"`` (adds torsion).
+    model : ``"hard"`` (point contact with friction) or ``"soft"`` (adds torsion); stored as
+        the :class:`ContactModel`, which equals these strings.
     torsion : mu_t [m], torsional friction coefficient; required for ``"soft"``.
     tangent : optional (3,) direction for the frame's t axis.
     """
@@ -137,18 +141,17 @@ class Contact:
     position: np.ndarray
     normal: np.ndarray
     mu: float
-    model: Model = "hard"
+    model: Model | ContactModel = ContactModel.HARD
     torsion: float | None = None
     tangent: np.ndarray | None = None
     frame: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         position = check_coordinates("contact position [m]", self.position)
-        if self.model not in _MODELS:
-            raise InputError(f"contact model must be 'hard' or 'soft', got {self.model!r}")
+        model = ContactModel.parse(self.model)
         mu = check_coefficient("friction coefficient mu", self.mu)
         torsion = self.torsion
-        if self.model == "soft":
+        if model.soft:
             if torsion is None:
                 raise InputError(
                     "a soft-finger contact needs torsion = mu_t [m] > 0 (torsional friction)"
@@ -159,6 +162,7 @@ class Contact:
         frame = contact_frame(self.normal, self.tangent)
         for arr in (position, frame):
             arr.setflags(write=False)
+        object.__setattr__(self, "model", model)
         object.__setattr__(self, "position", position)
         object.__setattr__(self, "normal", frame[:, 0].copy())
         self.normal.setflags(write=False)
@@ -187,7 +191,7 @@ class Contact:
         setattr_(self, "position", position)
         setattr_(self, "normal", normal)
         setattr_(self, "mu", mu)
-        setattr_(self, "model", model)
+        setattr_(self, "model", _MODEL_NAMED[model])
         setattr_(self, "torsion", torsion)
         setattr_(self, "tangent", tangent)
         setattr_(self, "frame", frame)
@@ -196,7 +200,7 @@ class Contact:
     @property
     def size(self) -> int:
         """Number of force components: 3 (hard) or 4 (soft)."""
-        return 4 if self.model == "soft" else 3
+        return self.model.size
 
     @cached_property
     def wrench_basis(self) -> np.ndarray:
@@ -207,7 +211,7 @@ class Contact:
         """
         basis = np.zeros((6, self.size))
         basis[:3, :3] = self.frame
-        if self.model == "soft":
+        if self.model.soft:
             basis[3:, 3] = self.frame[:, 0]
         return basis
 
@@ -220,8 +224,10 @@ def cone_scaling(models: Sequence[str], mu: np.ndarray, torsion: np.ndarray) -> 
     torsion = np.asarray(torsion, dtype=float)
     if soft.size != mu.size or soft.size != torsion.size:
         raise ValueError("models, mu and torsion must have one entry per contact")
-    starts = np.concatenate([[0], np.cumsum(np.where(soft, 4, 3))])[:-1]
-    out = np.ones(int(starts[-1]) + (4 if soft[-1] else 3) if soft.size else 0)
+    size = np.where(soft, ContactModel.SOFT.size, ContactModel.HARD.size)
+    starts = np.concatenate([[0], np.cumsum(size)])
+    out = np.ones(int(starts[-1]))
+    starts = starts[:-1]
     hard = ~soft
     out[starts[hard]] = mu[hard]  # (mu, 1, 1) per hard contact, vectorised (10^5 contacts)
     s = starts[soft]
@@ -268,7 +274,7 @@ def lmi_block(force: np.ndarray, mu: float, torsion: float | None = None) -> np.
 
 
 def _check_segments(segments: int, model: str) -> int:
-    low = 3 if model == "hard" else 4
+    low = ContactModel.parse(model).size  # a cone with an interior in R^size has >= size edges
     return check_int(
         "segments (number of cone edges)", segments, low, hint=f" for a {model} contact"
     )
@@ -298,7 +304,7 @@ def polyhedral_edges(
     """
     segments = _check_segments(segments, model)
     mu = check_positive("mu", mu)
-    if model == "hard":
+    if not ContactModel(model).soft:
         angle = 2.0 * np.pi * np.arange(1, segments + 1) / segments
         return np.vstack([np.ones(segments), mu * np.cos(angle), mu * np.sin(angle)])
     if torsion is None:
@@ -320,7 +326,7 @@ def polyhedral_faces(
     """
     segments = _check_segments(segments, model)
     mu = check_positive("mu", mu)
-    if model == "hard":
+    if not ContactModel(model).soft:
         theta = 2.0 * np.pi * np.arange(1, segments + 1) / segments + np.pi / segments
         c = math.cos(np.pi / segments)
         return np.column_stack([np.full(segments, mu * c), -np.cos(theta), -np.sin(theta)])

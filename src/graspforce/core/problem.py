@@ -1,6 +1,6 @@
 """The force problem (what every solver solves); its answer is in :mod:`graspforce.core.solution`.
 
-Problem (paper eq. 9, with DESIGN.md's margins):
+Problem (paper eq. 9, with the friction safety factor eta and the normal force limits):
 
     minimise    ||W lambda||^2                      (W = 1, or torsion_weight on l_m)
     subject to  G lambda = -g                       equilibrium (eq. 1)      [N, N m]
@@ -27,7 +27,9 @@ from ..errors import DimensionError, InputError
 from .actuation import Actuation, LimitRows, limit_rows
 from .checks import COEFFICIENT_RANGE, check_matrix, check_number, check_vector
 from .contact import cone_scaling
-from .grasp import Grasp, block_offsets, null_space_basis, pseudo_inverse
+from .contact_model import ContactModel, block_offsets
+from .contact_model import sizes as model_sizes
+from .grasp import Grasp, null_space_basis, pseudo_inverse
 
 __all__ = ["MAX_LOAD", "ForceProblem"]
 
@@ -59,7 +61,7 @@ def _per_contact(name: str, value: object, n: int, *, positive: bool) -> np.ndar
 def _soft_torsion(value: object, models: tuple[str, ...]) -> np.ndarray:
     """mu_t per contact [m]: > 0 for soft contacts; hard contacts' entries are ignored
     (None, NaN or 0 allowed there) and stored as NaN."""
-    soft = np.array([md == "soft" for md in models])
+    soft = np.array([md.soft for md in models])
     if not soft.any():
         return np.full(len(models), np.nan)
     if value is None:
@@ -189,7 +191,7 @@ class ForceProblem:
         if not isinstance(grasp, Grasp):
             raise InputError(f"grasp must be a graspforce.Grasp, got {type(grasp).__name__}")
         contacts = grasp.contacts
-        torsion = [c.torsion if c.model == "soft" else np.nan for c in contacts]
+        torsion = [c.torsion if c.model.soft else np.nan for c in contacts]
         self._setup(
             grasp._grasp_matrix,
             tuple(c.model for c in contacts),
@@ -231,21 +233,16 @@ class ForceProblem:
         G = check_matrix("grasp matrix G", grasp_matrix, (6, None))
         m = G.shape[1]
         if isinstance(models, str):
-            per = 4 if models == "soft" else 3
-            if models not in ("hard", "soft"):
-                raise InputError(f"models must be 'hard' or 'soft', got {models!r}")
-            if m % per:
+            every = ContactModel.parse(models, "models")
+            if m % every.size:
                 raise DimensionError(
-                    f"G has {m} columns, not a multiple of {per} for all-{models} contacts"
+                    f"G has {m} columns, not a multiple of {every.size} for all-{every} contacts"
                 )
-            models = (models,) * (m // per)
-        models = tuple(models)
-        for md in models:
-            if md not in ("hard", "soft"):
-                raise InputError(f"each model must be 'hard' or 'soft', got {md!r}")
+            models = (every,) * (m // every.size)
+        models = tuple(ContactModel.parse(md, "each model") for md in models)
         if not models:
             raise InputError("a problem needs at least one contact")
-        expected = sum(4 if md == "soft" else 3 for md in models)
+        expected = sum(md.size for md in models)
         if expected != m:
             raise DimensionError(
                 f"G has {m} columns but the contact models need {expected} "
@@ -275,7 +272,7 @@ class ForceProblem:
     def _setup(
         self,
         G: np.ndarray,
-        models: tuple[str, ...],
+        models: tuple[ContactModel, ...],
         mu: np.ndarray,
         torsion: np.ndarray,
         jacobian: object,
@@ -289,7 +286,7 @@ class ForceProblem:
     ) -> None:
         nc = len(models)
         self.models = models
-        self.sizes = np.array([4 if md == "soft" else 3 for md in models], dtype=int)
+        self.sizes = model_sizes(models)
         self.offsets = block_offsets(self.sizes)
         self.n_contacts = nc
         self.n_vars = int(self.offsets[-1])
@@ -394,7 +391,7 @@ class ForceProblem:
         """(m,) objective weights: 1 except torsion_weight on soft contacts' l_m."""
         w = np.ones(self.n_vars)
         for i, md in enumerate(self.models):
-            if md == "soft":
+            if md.soft:
                 w[self.offsets[i] + 3] = self.torsion_weight
         return w
 

@@ -48,7 +48,6 @@ The arithmetic (violations, dual cones, gap, sets, multiplier recovery) is in
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -73,13 +72,14 @@ from ._kkt import (
 )
 from ._multipliers import recover
 from .checks import check_vector
+from .status import SOLUTION_STATUSES, Status
 
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
 
 __all__ = ["STATUSES", "TOLERANCES", "Certificate", "Solution", "force_scale", "relative"]
 
-STATUSES = ("optimal", "infeasible", "max_iterations", "numerical_error")
+STATUSES = SOLUTION_STATUSES
 
 #: Relative tolerances (see the module docstring for the scale each is relative to).
 #: ``equilibrium``/``cone``/``torque`` are the primal acceptance tests of :meth:`Solution.check`;
@@ -339,11 +339,13 @@ class Solution:
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
-            raise InputError(f"status must be one of {STATUSES}, got {self.status!r}")
+            allowed = tuple(s.value for s in STATUSES)
+            raise InputError(f"status must be one of {allowed}, got {self.status!r}")
+        self.status = Status(self.status)
 
     @property
     def found(self) -> bool:
-        return self.status == "optimal"
+        return self.status == Status.OPTIMAL
 
     @property
     def forces(self) -> list[np.ndarray]:
@@ -371,7 +373,7 @@ class Solution:
         """(n_c,) moment about each normal [N m] (0 for hard contacts)."""
         p = self.problem
         return np.array(
-            [self.lam[p.offsets[i] + 3] if md == "soft" else 0.0 for i, md in enumerate(p.models)]
+            [self.lam[p.offsets[i] + 3] if md.soft else 0.0 for i, md in enumerate(p.models)]
         )
 
     @property
@@ -443,12 +445,3 @@ class Solution:
             and relative(v["normal"], s) <= TOLERANCES["cone"]
             and torque_ok
         )
-
-    def verify(self) -> bool:
-        """Deprecated alias of :meth:`check` (``gf.verify`` now means the physics check)."""
-        warnings.warn(
-            "Solution.verify() is deprecated; use Solution.check()",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return self.check()

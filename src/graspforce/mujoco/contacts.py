@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from graspforce.core.contact import Contact
+from graspforce.core.contact_model import ContactModel
 from graspforce.core.grasp import Grasp
 from graspforce.core.problem import ForceProblem
 from graspforce.errors import DimensionError, InputError
@@ -98,7 +99,7 @@ class MujocoScenario:
             f"hand {self.hand.dof} joints"
         ]
         for i, (c, b) in enumerate(zip(self.contacts, self.contact_bodies), start=1):
-            extra = f", mu_t {c.torsion * 1e3:.2f} mm" if c.model == "soft" else ""
+            extra = f", mu_t {c.torsion * 1e3:.2f} mm" if c.model.soft else ""
             seen = ""
             if i <= len(self.contact_geoms):
                 h, o, dist, dim = self.contact_geoms[i - 1]
@@ -353,9 +354,9 @@ def _with_object(hand: MujocoHand, shape, name: str, mu, torsion, model) -> Mujo
     else:
         g.type, g.size = mj.mjtGeom.mjGEOM_CYLINDER, [shape.radius, shape.length / 2, 0.0]
     g.mass = shape.mass
-    soft = model == "soft"
-    g.friction = [1.0 if mu is None else float(mu), (torsion or 0.005) if soft else 0.0, 1e-4]
-    g.condim = 4 if soft else 3
+    kind = ContactModel.parse(model or "hard")
+    g.friction = [1.0 if mu is None else float(mu), (torsion or 0.005) if kind.soft else 0.0, 1e-4]
+    g.condim = kind.size  # MuJoCo's condim: the force components, 3 HF, 4 SF
     g.priority = 1
     try:
         m = spec.compile()

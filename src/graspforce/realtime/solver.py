@@ -24,6 +24,8 @@ from ..core.checks import check_int, check_matrix, check_vector
 from ..core.conic_form import ConicForm
 from ..core.problem import ForceProblem
 from ..core.solution import TOLERANCES, Solution
+from ..core.status import KERNEL_STATUS, STATUS_CODE, Status
+from ..core.tolerances import RANK_RTOL
 from ..errors import DimensionError, InputError
 from . import kernel as K
 from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
@@ -31,21 +33,6 @@ from .notice import compile_notice
 
 __all__ = ["RealtimeSolver"]
 
-#: kernel status code -> graspforce status
-_STATUS = {
-    K.OPTIMAL: "optimal",
-    K.INFEASIBLE: "infeasible",
-    K.OUTSIDE_RANGE: "infeasible",
-    K.NO_CONVERGENCE: "max_iterations",
-    K.CHECK_FAILED: "numerical_error",
-    K.UNDECIDED: "numerical_error",
-}
-_STATUS_CODE = {
-    "optimal": K.OPTIMAL,
-    "infeasible": K.INFEASIBLE,
-    "max_iterations": K.NO_CONVERGENCE,
-    "numerical_error": K.CHECK_FAILED,
-}
 _REASON = {
     K.INFEASIBLE: "exact Farkas certificate: a dual ray v = (y, nu >= 0) with b^T v > 0 whose "
     "cone part P_K(-A^T v / 2) is zero for every contact, so no contact forces within the "
@@ -274,7 +261,7 @@ class RealtimeSolver:
         winv = 1.0 / p.weights
         Gs = G * winv  # G W^-1: the grasp matrix in scaled variables x = W lambda
         u, s, vt = np.linalg.svd(Gs)
-        r = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
+        r = int(np.sum(s > RANK_RTOL * max(s[0], 1e-300)))
         S = (u[:, :r] / s[:r]).T  # beta = -S g
         Up = u[:, r:].T
         T = _torque_rows(form, winv)
@@ -287,7 +274,7 @@ class RealtimeSolver:
         bconst = np.concatenate([np.zeros(r), T.bconst])
         always_infeasible = T.never.size > 0
         q = A.shape[0] - r
-        kinds = np.array([0 if md == "hard" else 1 for md in p.models], dtype=np.int64)
+        kinds = np.array([md.kind for md in p.models], dtype=np.int64)
         offs = p.offsets[:-1].astype(np.int64)
         mu, tinv = _cone_parameters(form, kinds)
         d3 = tinv / max(p.torsion_weight, 1e-300) * (kinds == 1)
@@ -504,7 +491,7 @@ class RealtimeSolver:
         elif code != K.OPTIMAL and self.fallback:
             sol = self._fallback(g, code)
             out[:] = sol.lam
-            code = _STATUS_CODE[sol.status]
+            code = STATUS_CODE[sol.status]
         return int(code)
 
     def solve(self, wrench: object) -> Solution:
@@ -582,14 +569,14 @@ class RealtimeSolver:
                 extra["range_residual"] = p.range_residual(g)
             # lam is NaN: the kernel writes it only for an optimal answer
             make = self._ray_maker(g, code, ray)
-            return lazy_solution(p, g, lam, "infeasible", math.nan, elapsed, int(info[0]),
+            return lazy_solution(p, g, lam, Status.INFEASIBLE, math.nan, elapsed, int(info[0]),
                                  extra, make)  # fmt: skip
         if not self.fallback:
             return Solution(
                 p,
                 g,
                 np.full(p.n_vars, np.nan),
-                _STATUS[code],
+                KERNEL_STATUS[code],
                 "realtime",
                 solve_time=elapsed,
                 iterations=int(info[0]),
@@ -626,8 +613,8 @@ class RealtimeSolver:
         sol.method = "realtime"
         sol.info["fallback"] = True
         sol.info["fast_path_status"] = (
-            "undecided" if code == K.UNDECIDED else _STATUS.get(code, str(code))
+            "undecided" if code == K.UNDECIDED else KERNEL_STATUS.get(code, str(code))
         )
-        if sol.status == "infeasible":
+        if sol.status == Status.INFEASIBLE:
             self.stats["infeasible"] += 1
         return sol

@@ -8,7 +8,7 @@
                 l_n,i >= max(0, f_min,i)                     (eq. 8 and the margin)
 
 The paper's LP objective c^T gamma is left open there; the sum of normal forces is used
-(DESIGN.md), and ``Solution.objective`` reports it (``quadratic = False``).
+(the smallest total squeeze), and ``Solution.objective`` reports it (``quadratic = False``).
 
 Variables: the cone's edge weights (span form, eq. 21): lambda_i = T_i sigma_i, sigma_i >= 0,
 T_i's columns the n_s edges (each with normal component 1, so sum l_n = sum sigma).  The
@@ -66,6 +66,7 @@ from ..core.conic_form import ConicForm, load_scale
 from ..core.contact import polyhedral_edges, polyhedral_faces
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
+from ..core.status import Status
 from ..errors import InputError, SolverError
 from .base import MethodSolver, RawResult
 from .registry import register
@@ -104,7 +105,7 @@ def _per_contact(problem: ForceProblem, segments: int, build, fmt: str) -> spars
     p = problem
     blocks = []
     for i, md in enumerate(p.models):
-        torsion = None if md == "hard" else float(p.torsion[i])
+        torsion = float(p.torsion[i]) if md.soft else None
         blocks.append(build(segments, float(p.mu[i]), torsion, model=md))
     return sparse.block_diag(blocks, format=fmt)
 
@@ -200,17 +201,17 @@ def _highs_model(
     return h
 
 
-def map_highs_status(status: Any) -> str:
+def map_highs_status(status: Any) -> Status:
     """HiGHS model status -> one of graspforce's statuses (before verification)."""
     S = highspy.HighsModelStatus
     if status == S.kOptimal:
-        return "optimal"
+        return Status.OPTIMAL
     # the objective is bounded below (l_n >= 0), so "unbounded or infeasible" is infeasible
     if status in (S.kInfeasible, S.kUnboundedOrInfeasible):
-        return "infeasible"
+        return Status.INFEASIBLE
     if status in (S.kIterationLimit, S.kTimeLimit):
-        return "max_iterations"
-    return "numerical_error"
+        return Status.MAX_ITERATIONS
+    return Status.NUMERICAL_ERROR
 
 
 @register("linear")

@@ -57,6 +57,8 @@ from scipy.integrate import solve_ivp
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
+from ..core.status import Status
+from ..core.tolerances import RANK_RTOL
 from ..errors import InputError
 from .base import MethodSolver, RawResult
 from .registry import register
@@ -69,7 +71,7 @@ _INTEGRATORS = ("LSODA", "BDF", "Radau", "RK45", "DOP853")
 
 #: solve_ivp status -> graspforce status: 1 the convergence event fired, 0 the horizon ended,
 #: -1 the integrator failed (the network never reached equilibrium either way)
-_IVP_STATUS = {1: "optimal", 0: "max_iterations", -1: "max_iterations"}
+_IVP_STATUS = {1: Status.OPTIMAL, 0: Status.MAX_ITERATIONS, -1: Status.MAX_ITERATIONS}
 
 
 class _Budget(Exception):
@@ -85,7 +87,7 @@ def dual_rows(problem: ForceProblem) -> tuple[np.ndarray, np.ndarray, np.ndarray
     p = problem
     winv = 1.0 / p.weights
     u, s, vt = np.linalg.svd(p.G * winv)
-    r = int(np.sum(s > 1e-10 * max(s[0], 1e-300)))
+    r = int(np.sum(s > RANK_RTOL * max(s[0], 1e-300)))
     rows, rhs = [vt[:r]], []
     lim = p.limit_rows  # torque rows, and an actuation's actuator and equality rows
     if lim.n_rows:
@@ -169,7 +171,7 @@ class RnnSolver(MethodSolver):
         self.tol, self.t_max, self.max_evals = float(tol), float(t_max), max_evals
         self.rtol, self.atol = float(rtol), float(atol)
         self.A, self.S, self.c_torque, self.r = dual_rows(p)
-        self.kinds = np.array([0 if md == "hard" else 1 for md in p.models], dtype=np.int64)
+        self.kinds = np.array([md.kind for md in p.models], dtype=np.int64)
         self.offs = p.offsets[:-1].astype(np.int64)
         soft = self.kinds == 1
         tors = np.where(soft, p.torsion, 1.0)
