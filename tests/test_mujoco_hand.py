@@ -170,17 +170,23 @@ def test_coupled_actuation_uses_the_actuator_jacobian():
     sc = grasp_at(hand, q, "object", contacts=[("b", [0, 0, 0.05], [1, 0, 0])], mu=0.5)
     mom = np.array([[2.0, 1.0], [0.0, 1.0]])  # tendon gear x coef; the joint motor
     np.testing.assert_allclose(hand.moment_matrix(hand.data(q)), mom, atol=1e-12)
-    # f = J_a^T lambda satisfies M^T f = J^T lambda for any lambda
+    # the problem's Jacobian is the joint Jacobian (tau = J^T lambda); its actuator rows
+    # f = J_u^T lambda satisfy M^T f = J^T lambda for any lambda
+    np.testing.assert_array_equal(sc.problem.jacobian, sc.joint_jacobian)
+    rows = sc.problem.limit_rows
     lam = np.array([1.0, 0.2, -0.3])
-    np.testing.assert_allclose(
-        mom.T @ (sc.problem.jacobian.T @ lam), sc.joint_jacobian.T @ lam, atol=1e-12
-    )
+    f = rows.matrix[:, rows.actuators].T @ lam
+    np.testing.assert_allclose(mom.T @ f, sc.joint_jacobian.T @ lam, atol=1e-12)
 
 
 @pytest.mark.mujoco
-def test_underactuated_tendon_hand_is_refused():
-    with pytest.raises(InputError, match="square actuator moment"):
-        load_hand(_model(COUPLED.format(second="")))
+def test_underactuated_tendon_hand_has_an_equality_row():
+    hand = load_hand(_model(COUPLED.format(second="")))
+    q = np.array([0.3, 0.4])
+    sc = grasp_at(hand, q, "object", contacts=[("b", [0, 0, 0.05], [1, 0, 0])], mu=0.5)
+    act = sc.actuation
+    assert (act.n_actuators, act.n_couplings, act.n_unreachable) == (1, 0, 1)
+    np.testing.assert_allclose(act.matrix[:, 0], [2.0, 1.0])  # tendon gear x coefs
 
 
 # -- contacts found at a posture --------------------------------------------------------------
@@ -204,7 +210,7 @@ def test_contacts_found_match_hand_computed(tmp_path, condim):
     np.testing.assert_allclose(sc.grasp.center, [0, 0, 0], atol=1e-12)
     # slides: the pad moves along +x (left) and -x (right): rows n^T axis = 1
     left = [b for b in sc.contact_bodies].index(hand.body_id("left"))
-    assert sc.problem.jacobian[3 * left, 0] == pytest.approx(1.0)
+    assert sc.joint_jacobian[3 * left, 0] == pytest.approx(1.0)
 
 
 @pytest.mark.mujoco
@@ -308,5 +314,5 @@ def test_urdf_hand_with_an_added_object_is_verified(tmp_path):
     np.testing.assert_allclose(xs, [-0.02, 0.02], atol=1e-9)
     assert sc.mass == pytest.approx(0.2)
     sol = gf.solve(sc.problem, sc.weight)
-    assert gf.verify(sc, sol, hold_factor=False, duration=0.2).held
-    assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, duration=0.2).held
+    assert gf.verify(sc, sol, hold_factor=False, mode="torques", duration=0.2).held
+    assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, mode="torques", duration=0.2).held
