@@ -49,10 +49,6 @@ plugins:
       filename_pattern: "/(?!paper_grasps\\.py$)[^/]+\\.py$"
       ignore_pattern: "build_hands\\.py$"
       abort_on_example_error: false
-      # with MuJoCo 4.2 the sixteen-joint hand's box pinch SLIPS in gf.verify (drift 100 mm,
-      # hold factor inf; the README reported it held with MuJoCo 4.0.1): the example exits 1.
-      # Listed so the page shows the failure; the build fails once it passes again.
-      expected_failing_examples: [examples/mujoco_hand.py]
   - mkdocstrings:
       handlers:
         python:
