@@ -94,3 +94,15 @@ def test_verify_infeasible_and_bad_input(tmp_path, capsys):
     assert e.value.code == 2 and "invalid choice: 'fast'" in capsys.readouterr().err
     assert main(["verify", _scene(tmp_path), "--object", "box", "--keyframe", "open"]) == 2
     assert "no keyframe named 'open'" in capsys.readouterr().err
+
+
+def test_friction_safety_plans_inside_the_cone(tmp_path, capsys):
+    """--friction-safety ETA plans with mu/ETA: each pad squeezes ETA times harder (m g/(2 mu/ETA));
+    a value below 1 is refused with exit 2."""
+    scene = _scene(tmp_path)
+    assert main(["controls", scene, "--object", "box", "--friction-safety", "1.5", "--json"]) == 0
+    ctrl = list(json.loads(capsys.readouterr().out)["controls"].values())
+    n = 1.5 * 0.05 * 9.81 / (2 * 0.5)
+    np.testing.assert_allclose(ctrl, [n / 2, n], rtol=1e-6)
+    assert main(["verify", scene, "--object", "box", "--friction-safety", "0.5"]) == 2
+    assert "friction_safety (eta) must be" in capsys.readouterr().err

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..solvers import methods, solve
-from .verify_cmd import _scene
+from .verify_cmd import _scene, add_friction_safety, with_friction_safety
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -31,6 +31,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--keyframe", help="keyframe holding the posture (default: the first)")
     p.add_argument("--posture", metavar="Q1,Q2,...", help="hand joint values [rad or m]")
     p.add_argument("--gravity", metavar="X,Y,Z", help="gravity [m/s^2] (default: the scene's)")
+    add_friction_safety(p)
     p.add_argument("--method", default="socp", help=f"one of: {', '.join(methods())}")
     p.add_argument("--json", action="store_true", help="print the controls as JSON")
     return p
@@ -38,7 +39,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     sc = _scene(args)
-    sol = solve(sc.problem, sc.weight, method=args.method)
+    sol = solve(with_friction_safety(sc.problem, args), sc.weight, method=args.method)
     if not sol.found:
         print(f"{sc.name}: {args.method} found no forces ({sol.status}); no controls")
         return 1

@@ -21,7 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "verify",
         help="simulate a grasp's optimal forces in MuJoCo: held (exit 0) or slips (exit 1)",
         description="Solve the grasp, then simulate it in MuJoCo with the internal forces "
-        "scaled by --squeeze (1.05 = a 5 %% margin): the hand driven by tau = J^T lambda "
+        "scaled by --squeeze (1.05 = a 5 % margin): the hand driven by tau = J^T lambda "
         "(paper grasps, MJCF hands) or force pads along the normals (grasp files). Reports "
         "drift, rotation, per-contact forces and the hold factor (smallest squeeze that holds).",
     )
@@ -44,6 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "torques: the hand driven by tau = J^T lambda; pads: force pads",
     )
     p.add_argument("--gravity", metavar="X,Y,Z", help="gravity of an MJCF scene [m/s^2]")
+    add_friction_safety(p)
     p.add_argument("--object", help="object body of an MJCF scene")
     p.add_argument("--keyframe", help="keyframe of an MJCF scene holding the posture")
     p.add_argument(
@@ -85,6 +86,23 @@ def _scene(args):
         None if getattr(args, "gravity", None) is None else _posture(args.gravity, "--gravity")
     )
     return grasp_at(hand, q, args.object, keyframe=key, gravity=gravity, name=Path(args.grasp).name)
+
+
+def add_friction_safety(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--friction-safety",
+        type=float,
+        default=None,
+        metavar="ETA",
+        help="plan with mu/ETA (ETA >= 1; default: the grasp's own, 1 for a scene): MuJoCo's "
+        "soft contacts creep at the cone's edge, so forces planned on it may slip",
+    )
+
+
+def with_friction_safety(problem, args):
+    """The problem planned with --friction-safety, when given (ForceProblem.with_options)."""
+    eta = getattr(args, "friction_safety", None)
+    return problem if eta is None else problem.with_options(friction_safety=eta)
 
 
 def _posture(text: str, flag: str = "--posture") -> np.ndarray:
@@ -130,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
         subject = target.scenario if target.scenario is not None else target.problem
         wrench, name = target.wrench, target.name
     problem = subject if not hasattr(subject, "problem") else subject.problem
+    problem = with_friction_safety(problem, args)
     solving(args.method)
     sol = solve(problem, wrench, method=args.method)
     if not sol.found:
@@ -156,4 +175,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"grasp: {name}   method: {args.method}")
         print(res.summary())
+        if not res.held and problem.friction_safety == 1.0:
+            print("  (planned on the friction cone's edge: try --friction-safety 1.2)")
     return 0 if res.held else 1
