@@ -127,7 +127,7 @@ def solution_json(sol: Solution, name: str = "") -> dict[str, Any]:
                 "torsion": _num(f[3]) if p.models[i].soft else 0.0,
             }
         )
-    tau = sol.joint_torques
+    tau, u = sol.joint_torques, sol.actuator_forces
     return {
         "graspforce_version": __version__,
         "name": name,
@@ -141,6 +141,7 @@ def solution_json(sol: Solution, name: str = "") -> dict[str, Any]:
         "wrench": [float(v) for v in sol.wrench],
         "contacts": contacts,
         "joint_torques": None if tau is None else [_num(v) for v in tau],
+        "actuator_forces": None if u is None else [_num(v) for v in u],
         "residuals": {k: _num(v) for k, v in sol.residuals().items()},
         "info": {k: v for k, v in sol.info.items() if isinstance(v, (str, int, float, bool))},
     }
@@ -174,6 +175,8 @@ def solution_text(sol: Solution, name: str = "") -> str:
     tau = sol.joint_torques
     if tau is not None:
         lines.append("joint torques [N m]: " + " ".join(f"{t:.4g}" for t in tau))
+    if sol.actuator_forces is not None:
+        lines.append("actuator forces [u]: " + " ".join(f"{v:.4g}" for v in sol.actuator_forces))
     r = sol.residuals()
     lines.append(
         "residuals: equilibrium {equilibrium:.2e} (relative {equilibrium_relative:.2e}), "

@@ -14,6 +14,12 @@ Schema (keys not listed are rejected, so that a typo is not silently ignored)::
     jacobian: [[...], ...]         # optional, one row per force component (3 hard, 4 soft)
     torque_lower: [...]            # optional [N m], needs jacobian; null entries = unlimited
     torque_upper: [...]
+    actuation:                     # optional, needs jacobian: J^T lambda = A u + C eta + tau_0
+      matrix: [[...], ...]         #   A (joints x actuators)
+      lower: [...]                 #   actuator limits u_L, u_U; null entries = unlimited
+      upper: [...]
+      couplings: [[...], ...]      #   optional C (joints x couplings), forces free
+      offset: [...]                #   optional tau_0 [N m], passive torques (springs)
     min_normal: 0.0                # optional [N], scalar or one per contact
     friction_safety: 1.0           # optional eta >= 1
     method: socp                   # optional default method for `graspforce solve`
@@ -35,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.actuation import Actuation
 from ..core.checks import COEFFICIENT_RANGE, MAX_COORDINATE, describe, first_non_number
 from ..core.contact import Contact, contact_frames
 from ..core.grasp import Grasp
@@ -51,6 +58,7 @@ _TOP_KEYS = {
     "jacobian",
     "torque_lower",
     "torque_upper",
+    "actuation",
     "min_normal",
     "friction_safety",
     "method",
@@ -58,6 +66,7 @@ _TOP_KEYS = {
     "description",
 }
 _CONTACT_KEYS = {"position", "normal", "mu", "model", "torsion", "tangent"}
+_ACTUATION_KEYS = {"matrix", "lower", "upper", "couplings", "offset"}
 
 
 @dataclass
@@ -76,8 +85,29 @@ def _limits(value: Any, sign: float, where: str) -> Any:
     if value is None:
         return None
     if not isinstance(value, list):
-        raise InputError(f"{where}: torque limits must be a list of numbers (null for unlimited)")
+        raise InputError(f"{where}: limits must be a list of numbers (null for unlimited)")
     return [sign * np.inf if v is None else v for v in value]
+
+
+def _actuation(raw: Any, source: str) -> Actuation | None:
+    """The ``actuation`` mapping as a :class:`graspforce.Actuation` (its numbers checked by
+    the class itself, as for any API caller), or None when the file has none."""
+    if raw is None:
+        return None
+    where = f"{source}: 'actuation'"
+    if not isinstance(raw, dict):
+        raise InputError(f"{where} must be a mapping with 'matrix', 'lower' and 'upper'")
+    _check_keys(raw, _ACTUATION_KEYS, ("matrix", "lower", "upper"), where)
+    try:
+        return Actuation(
+            raw["matrix"],
+            _limits(raw["lower"], -1.0, "'actuation.lower'"),
+            _limits(raw["upper"], +1.0, "'actuation.upper'"),
+            couplings=raw.get("couplings"),
+            offset=raw.get("offset"),
+        )
+    except InputError as e:
+        raise type(e)(f"{where}: {e}") from e
 
 
 def _key_list(keys: Any) -> str:
@@ -229,6 +259,7 @@ def parse_grasp(data: Any, source: str = "grasp description") -> GraspFile:
     if method is not None and not isinstance(method, str):
         raise InputError(f"{source}: 'method' must be a method name, got {describe(method)}")
     name = _name(data, source)
+    actuation = _actuation(data.get("actuation"), source)
     try:
         grasp = Grasp(contacts, center=data.get("center", (0.0, 0.0, 0.0)))
         problem = ForceProblem(
@@ -236,6 +267,7 @@ def parse_grasp(data: Any, source: str = "grasp description") -> GraspFile:
             jacobian=data.get("jacobian"),
             torque_lower=_limits(data.get("torque_lower"), -1.0, "'torque_lower'"),
             torque_upper=_limits(data.get("torque_upper"), +1.0, "'torque_upper'"),
+            actuation=actuation,
             min_normal=data.get("min_normal", 0.0),
             friction_safety=data.get("friction_safety", 1.0),
         )
