@@ -317,13 +317,13 @@ def header(nc, m, r, q, k, kinds, offs, always_infeasible: bool = False) -> np.n
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _sec(buf, bnd, i):
-    return buf[bnd[i] : bnd[i + 1]]
-
-
-@njit(cache=True, _nrt=False, inline="always")
 def views(cf, ci, wf, wi):
-    """Cut the buffers into the named sections: (Problem, Work) named tuples of views."""
+    """Cut the buffers into the named sections: (Problem, Work) named tuples of views.
+
+    Each section is sliced in place (``buf[bnd[i] : bnd[i + 1]]``), not by a helper: numba
+    copies and re-types an inlined helper's IR at every call site, and 56 such sites were
+    ~10 s of the kernel's first compile (benchmarks/compile_time.py).
+    """
     nc, m, r, k, nrow = ci[0], ci[1], ci[2], ci[4], ci[5]
     kinds = ci[_H : _H + nc]
     offs = ci[_H + nc : _H + 2 * nc]
@@ -341,36 +341,36 @@ def views(cf, ci, wf, wi):
         k,
         kinds,
         offs,
-        _sec(cf, bc, CF.A).reshape((nrow, m)),
-        _sec(cf, bc, CF.AT).reshape((m, nrow)),
-        _sec(cf, bc, CF.BCONST),
-        _sec(cf, bc, CF.S).reshape((r, 6)),
-        _sec(cf, bc, CF.UP).reshape((6 - r, 6)),
-        _sec(cf, bc, CF.MU),
-        _sec(cf, bc, CF.D3),
-        _sec(cf, bc, CF.FMIN),
-        _sec(cf, bc, CF.TINV),
-        _sec(cf, bc, CF.WINV),
-        _sec(cf, bc, CF.G).reshape((6, m)),
-        _sec(cf, bc, CF.PINV).reshape((m, 6)),
-        _sec(cf, bc, CF.JT).reshape((k, m)),
-        _sec(cf, bc, CF.TL),
-        _sec(cf, bc, CF.TU),
-        _sec(cf, bc, CF.TOLS),
+        cf[bc[CF.A] : bc[CF.A + 1]].reshape((nrow, m)),
+        cf[bc[CF.AT] : bc[CF.AT + 1]].reshape((m, nrow)),
+        cf[bc[CF.BCONST] : bc[CF.BCONST + 1]],
+        cf[bc[CF.S] : bc[CF.S + 1]].reshape((r, 6)),
+        cf[bc[CF.UP] : bc[CF.UP + 1]].reshape((6 - r, 6)),
+        cf[bc[CF.MU] : bc[CF.MU + 1]],
+        cf[bc[CF.D3] : bc[CF.D3 + 1]],
+        cf[bc[CF.FMIN] : bc[CF.FMIN + 1]],
+        cf[bc[CF.TINV] : bc[CF.TINV + 1]],
+        cf[bc[CF.WINV] : bc[CF.WINV + 1]],
+        cf[bc[CF.G] : bc[CF.G + 1]].reshape((6, m)),
+        cf[bc[CF.PINV] : bc[CF.PINV + 1]].reshape((m, 6)),
+        cf[bc[CF.JT] : bc[CF.JT + 1]].reshape((k, m)),
+        cf[bc[CF.TL] : bc[CF.TL + 1]],
+        cf[bc[CF.TU] : bc[CF.TU + 1]],
+        cf[bc[CF.TOLS] : bc[CF.TOLS + 1]],
         ci[6] != 0,
     )
-    state = _sec(wi, bi, WI.STATE)
+    state = wi[bi[WI.STATE] : bi[WI.STATE + 1]]
     c, t = 0, 1  # the halves of w and of the trial point
-    X = _sec(wf, bw, WF.X).reshape((2, m))
-    Z = _sec(wf, bw, WF.Z).reshape((2, m))
-    JB = _sec(wf, bw, WF.JB).reshape((2, nc, 4, 4))
-    GRAD = _sec(wf, bw, WF.GRAD).reshape((2, nrow))
-    AX = _sec(wf, bw, WF.AX).reshape((2, nrow))
-    CASES = _sec(wi, bi, WI.CASES).reshape((2, nc))
+    X = wf[bw[WF.X] : bw[WF.X + 1]].reshape((2, m))
+    Z = wf[bw[WF.Z] : bw[WF.Z + 1]].reshape((2, m))
+    JB = wf[bw[WF.JB] : bw[WF.JB + 1]].reshape((2, nc, 4, 4))
+    GRAD = wf[bw[WF.GRAD] : bw[WF.GRAD + 1]].reshape((2, nrow))
+    AX = wf[bw[WF.AX] : bw[WF.AX + 1]].reshape((2, nrow))
+    CASES = wi[bi[WI.CASES] : bi[WI.CASES + 1]].reshape((2, nc))
     wk = Work(
-        _sec(wf, bw, WF.W),
-        _sec(wf, bw, WF.WSAVE),
-        _sec(wf, bw, WF.B),
+        wf[bw[WF.W] : bw[WF.W + 1]],
+        wf[bw[WF.WSAVE] : bw[WF.WSAVE + 1]],
+        wf[bw[WF.B] : bw[WF.B + 1]],
         X[c],
         X[t],
         Z[c],
@@ -379,41 +379,41 @@ def views(cf, ci, wf, wi):
         JB[t],
         GRAD[c],
         GRAD[t],
-        _sec(wf, bw, WF.WT),
-        _sec(wf, bw, WF.H).reshape((nrow, nrow)),
-        _sec(wf, bw, WF.HF).reshape((nrow, nrow)),
-        _sec(wf, bw, WF.DLT),
-        _sec(wf, bw, WF.RHS),
-        _sec(wf, bw, WF.PS),
-        _sec(wf, bw, WF.X0),
-        _sec(wf, bw, WF.X0S),
-        _sec(wf, bw, WF.WOLD),
-        _sec(wf, bw, WF.WOLD1),
-        _sec(wf, bw, WF.WOLD2),
-        _sec(wf, bw, WF.CERT).reshape((N_CERTS, nrow)),
+        wf[bw[WF.WT] : bw[WF.WT + 1]],
+        wf[bw[WF.H] : bw[WF.H + 1]].reshape((nrow, nrow)),
+        wf[bw[WF.HF] : bw[WF.HF + 1]].reshape((nrow, nrow)),
+        wf[bw[WF.DLT] : bw[WF.DLT + 1]],
+        wf[bw[WF.RHS] : bw[WF.RHS + 1]],
+        wf[bw[WF.PS] : bw[WF.PS + 1]],
+        wf[bw[WF.X0] : bw[WF.X0 + 1]],
+        wf[bw[WF.X0S] : bw[WF.X0S + 1]],
+        wf[bw[WF.WOLD] : bw[WF.WOLD + 1]],
+        wf[bw[WF.WOLD1] : bw[WF.WOLD1 + 1]],
+        wf[bw[WF.WOLD2] : bw[WF.WOLD2 + 1]],
+        wf[bw[WF.CERT] : bw[WF.CERT + 1]].reshape((N_CERTS, nrow)),
         AX[c],
         AX[t],
-        _sec(wf, bw, WF.THETA),
-        _sec(wf, bw, WF.THETAS),
-        _sec(wf, bw, WF.BMAT).reshape((nrow, m)),
-        _sec(wf, bw, WF.DC),
-        _sec(wf, bw, WF.ZERO),
-        _sec(wf, bw, WF.VSAVE),
-        _sec(wf, bw, WF.PREVB),
-        _sec(wf, bw, WF.KMAX),
-        _sec(wf, bw, WF.TABB).reshape((N_TABLE, 6)),
-        _sec(wf, bw, WF.TABW).reshape((N_TABLE, nrow)),
-        _sec(wf, bw, WF.TABN),
-        _sec(wf, bw, WF.TABT).reshape((N_TABLE, nc)),
-        _sec(wi, bi, WI.FREE),
+        wf[bw[WF.THETA] : bw[WF.THETA + 1]],
+        wf[bw[WF.THETAS] : bw[WF.THETAS + 1]],
+        wf[bw[WF.BMAT] : bw[WF.BMAT + 1]].reshape((nrow, m)),
+        wf[bw[WF.DC] : bw[WF.DC + 1]],
+        wf[bw[WF.ZERO] : bw[WF.ZERO + 1]],
+        wf[bw[WF.VSAVE] : bw[WF.VSAVE + 1]],
+        wf[bw[WF.PREVB] : bw[WF.PREVB + 1]],
+        wf[bw[WF.KMAX] : bw[WF.KMAX + 1]],
+        wf[bw[WF.TABB] : bw[WF.TABB + 1]].reshape((N_TABLE, 6)),
+        wf[bw[WF.TABW] : bw[WF.TABW + 1]].reshape((N_TABLE, nrow)),
+        wf[bw[WF.TABN] : bw[WF.TABN + 1]],
+        wf[bw[WF.TABT] : bw[WF.TABT + 1]].reshape((N_TABLE, nc)),
+        wi[bi[WI.FREE] : bi[WI.FREE + 1]],
         CASES[c],
         CASES[t],
         state,
-        _sec(wi, bi, WI.HAS_CERT),
-        _sec(wi, bi, WI.TAB),
-        _sec(wi, bi, WI.ROWMASK),
-        _sec(wi, bi, WI.ROWCON).reshape((nrow, nc + 1)),
-        _sec(wi, bi, WI.SPEC),
+        wi[bi[WI.HAS_CERT] : bi[WI.HAS_CERT + 1]],
+        wi[bi[WI.TAB] : bi[WI.TAB + 1]],
+        wi[bi[WI.ROWMASK] : bi[WI.ROWMASK + 1]],
+        wi[bi[WI.ROWCON] : bi[WI.ROWCON + 1]].reshape((nrow, nc + 1)),
+        wi[bi[WI.SPEC] : bi[WI.SPEC + 1]],
     )
     return pr, wk
 
