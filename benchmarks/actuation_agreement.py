@@ -2,7 +2,7 @@
 
 Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/actuation_agreement.py [--seeds N]
 
-Cases (tests/test_actuation.py's ``_synergy_case``): A = S (k, p) synergies with r rigid
+Cases (tests/solvers/test_actuation.py's ``_synergy_case``): A = S (k, p) synergies with r rigid
 couplings C and springs tau_0, built around a force inside the cones, for (k, p, r, model) =
 (6, 2, 0, hard), (7, 3, 1, hard), (5, 1, 2, soft), (6, 6, 0, hard), each at its feasible load
 and at 3x it (often infeasible).  cvxpy states min ||W lambda||^2 with the actuator forces u

@@ -8,7 +8,7 @@ compiles it differently), so this module instruments a copy of ``graspforce/real
 kernel.py``: text anchors in the Newton loop and in the per-load solve get reads of
 ``llvm.readcyclecounter`` (a numba intrinsic), and the cycles of each phase are summed into
 the kernel's ``info`` array past its four entries.  Every anchor must match exactly once, so a
-kernel change that moves one fails loudly here (and in ``tests/test_kernel_profile.py``)
+kernel change that moves one fails loudly here (and in ``tests/realtime/test_kernel_profile.py``)
 instead of profiling the wrong lines.  The copy is compiled without numba's cache (about a
 minute).
 

@@ -13,7 +13,7 @@ reuses the last factor of H (``kernel._chord``) and the damping rule.  Ray tests
 certificates) are left out, so only loads the kernel solves are replayed.  For every load of a
 stream it takes the kernel's warm start (the table pick, with the entry's cone roots), runs
 both, and reports how often the iteration and line-evaluation counts differ (0 when the replica
-is faithful; ``tests/test_newton_replica.py`` checks it).
+is faithful; ``tests/realtime/test_newton_replica.py`` checks it).
 ``--trace N`` prints the N slowest loads iteration by iteration: projected gradient, accepted step
 (``band`` for a band trial), trials, free rows, each contact's case (B boundary, I interior, R
 released) and cone roots.  This is how the band trial was found: a figure, not a test.

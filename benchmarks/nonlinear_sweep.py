@@ -10,7 +10,7 @@ other status: reported honestly, listed), status disagreements on socp-infeasibl
 many solves needed the SLSQP fallback (``info["algorithm"]`` not "interior-point"), the
 worst relative objective gap, and the median / p99 solve time of each [ms].
 A check and a figure, not a test: nothing here asserts; the suite has a subsample
-(tests/test_nonlinear_ipm.py).
+(tests/solvers/test_nonlinear_ipm.py).
 """
 
 from __future__ import annotations

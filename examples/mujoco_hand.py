@@ -1,10 +1,11 @@
-"""Your own hand, end to end: MJCF file -> contacts -> optimal forces -> MuJoCo check -> picture.
+"""Your own hand, end to end: MJCF -> contacts -> optimal forces -> controls -> MuJoCo -> picture.
 
     PYTHONPATH=src python examples/mujoco_hand.py [SCENE.xml] [--out DIR]
 
 Default scene: ``examples/hands/hand16_box.xml`` (the sixteen-joint Allegro-like hand pinching
 a box; posture in its keyframe ``grasp``). Prints the hand, the contacts MuJoCo finds, the
-optimal forces and joint torques, and the verification, then draws the grasp (matplotlib) to
+optimal forces, joint torques and the controls of the hand's own actuators, and MuJoCo's check
+of the model driven by those controls, then draws the grasp (matplotlib) to
 ``OUT/SCENE.png`` (default ``OUT = results/mujoco_hand`` under the current directory).
 Exit 0 when MuJoCo holds the object, 1 when it slips.
 """
@@ -126,15 +127,18 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.out.suffix.lower() == ".png":  # the old form took a picture path
         ap.error(f"--out takes a folder (SCENE.png is written in it), got {args.out}")
-    hand = load_hand(args.scene)  # 1. the hand: joints, limits, actuator torque limits
+    hand = load_hand(args.scene)  # 1. the hand: joints, limits, its actuators
     print(hand.describe())
     q = hand.model.key_qpos[0][hand.qpos_adr]  # posture from the keyframe
     sc = grasp_at(hand, q, "object", keyframe="grasp", name=Path(args.scene).stem)  # 2.
     print(sc.describe())
-    sol = gf.solve(sc.problem, sc.weight)  # 3. optimal forces within the torque limits
+    # 3. optimal forces within the actuators' limits, planned with mu / 1.2: MuJoCo's soft
+    # contacts creep at the friction cone's edge (planned on it, this pinch slips 12.5 mm)
+    sol = gf.solve(sc.problem.with_options(friction_safety=1.2), sc.weight)
     print(f"solve: {sol.status}; normal forces {np.round(sol.normal_forces, 3)} N")
     print(f"joint torques {np.round(sol.joint_torques, 4)} N·m")
-    res = gf.verify(sc, sol)  # 4. MuJoCo: held with a 5 % squeeze? hold factor?
+    print(f"controls (data.ctrl) {np.round(sc.controls(sol), 4)}")
+    res = gf.verify(sc, sol)  # 4. MuJoCo drives the model by those controls: held? hold factor?
     print(res.summary())
     args.out.mkdir(parents=True, exist_ok=True)
     picture = args.out / f"{Path(args.scene).stem}.png"

@@ -412,7 +412,7 @@ def settings(**overrides: Any) -> clarabel.DefaultSettings:
 #: 1e9 N: rows whose right-hand side is 1e-11 of the unit-scaled data, so the feasible set is
 #: a slab that thin), refinement cannot, and the iterates stop with a cone violation of
 #: ~1e-6 s (AlmostSolved) or at NumericalError.  A smaller regularisation solves those to a
-#: certified optimum (tests/test_numerical_edges.py); the default stays, because a
+#: certified optimum (tests/solvers/test_numerical_edges.py); the default stays, because a
 #: rank-deficient G (two hard contacts: dependent equilibrium rows) needs it.  The last
 #: retry drops Ruiz equilibration, which rescales those rows by up to 1e11.
 RETRY_SETTINGS: tuple[dict[str, Any], ...] = (

@@ -1,7 +1,7 @@
 """Monte Carlo estimators: probability of failure, its confidence interval, sensitivities.
 
 Everything here works on plain arrays of per-sample results, so it is tested on synthetic
-limit states with known answers (see ``tests/test_robustness.py``).
+limit states with known answers (see ``tests/paper/test_robustness.py``).
 
 Probability of failure (paper eq. 26) from n samples with k failures:
 

@@ -157,7 +157,7 @@ def _newton_loop(
     "iteration limit" / "line search failed" / "singular Newton system".
     """
     # imported here: numba loads only when method="nonlinear" runs (import graspforce stays
-    # light, tests/test_registry.py)
+    # light, tests/solvers/test_registry.py)
     from ._ipm_kernel import CODES, newton_loop
 
     phase1 = t is not None

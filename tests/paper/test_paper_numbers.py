@@ -4,11 +4,10 @@ memory; nothing is written), and its check notices a stale or missing block."""
 from __future__ import annotations
 
 import importlib.util
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from _paths import ROOT
 
 
 @pytest.fixture(scope="module")

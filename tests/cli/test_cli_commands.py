@@ -1,13 +1,11 @@
 """The show and compare commands."""
 
 import json
-from pathlib import Path
 
 import pytest
 
+from _paths import EXAMPLES
 from graspforce.cli import main
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def test_show_paper_grasp_writes_png(tmp_path, capsys):

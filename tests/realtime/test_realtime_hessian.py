@@ -75,9 +75,7 @@ def test_hessian_matches_numpy(nc, seed, touch):
         H[:] = np.nan
         _hessian_arrays(A, m, nc, r, r + q, kinds, offs, F, nF, Jb, cases, H, B, mask, con)
         want = _reference(A, F, Jb, cases, offs, sizes)
-        np.testing.assert_allclose(
-            H[:nF, :nF], want, rtol=1e-12, atol=1e-12 * np.abs(want).max()
-        )
+        np.testing.assert_allclose(H[:nF, :nF], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
 
 
 def test_row_contacts_stay_in_their_sections():

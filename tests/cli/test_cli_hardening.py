@@ -14,11 +14,11 @@ from pathlib import Path
 import pytest
 import yaml
 
+from _paths import ROOT
 from graspforce.cli import main
 from graspforce.cli.common import MAX_SEGMENTS
 from graspforce.io import textload
 
-ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
 
 ONE = "contacts:\n  - {position: [0,0,0], normal: [0,0,1], mu: 1}\nwrench: [0,0,-1,0,0,0]\n"
@@ -101,9 +101,7 @@ def test_duplicate_keys_refused(tmp_path, capsys, name, text):
     _fails(["solve", _write(tmp_path, name, text)], capsys, "duplicate key '(wrench|mu)'")
 
 
-@pytest.mark.parametrize(
-    "value, kind", [("true", "bool"), ('"0.6"', "str"), ("yes", "bool")]
-)
+@pytest.mark.parametrize("value, kind", [("true", "bool"), ('"0.6"', "str"), ("yes", "bool")])
 def test_booleans_and_strings_are_not_numbers(tmp_path, capsys, value, kind):
     text = ONE.replace("mu: 1", f"mu: {value}")
     f = _write(tmp_path, "b.yaml", text)

@@ -1,4 +1,4 @@
-"""socp against an independent cvxpy formulation of the same SOCP (issue 2).
+"""socp against an independent cvxpy formulation of the same SOCP.
 
 cvxpy (a test-only dependency) states the problem from its definition: minimise
 ||W lambda||^2 s.t. G lambda = -g, each contact in its exact cone written with cp.SOC

@@ -1,8 +1,8 @@
-"""socp_sum and socp with Jacobian columns 1e-4 .. 1e4 apart and binding limits (issue 10).
+"""socp_sum and socp with Jacobian columns 1e-4 .. 1e4 apart and binding limits.
 
 The issue reported socp_sum "optimal" 1-2 % above the true minimum for such Jacobians (joint
 torques in N m next to tendon forces in N). A 0.8 % case was fixed by scaling the torque rows
-(tests/test_certificate.py::test_socp_sum_with_tiny_jacobian_columns). A seeded search over
+(tests/core/test_certificate.py::test_socp_sum_with_tiny_jacobian_columns). A seeded search over
 1920 more problems, both objectives (``python benchmarks/ill_scaled.py``: random grasps with
 columns 10^U(-4, 4) and 10^U(-6, 6), limits 30-99.9 % of the way to the unlimited optimum, 3-15
 contacts, and the paper's grasps with rescaled columns, against cvxpy + Clarabel at 1e-10 on

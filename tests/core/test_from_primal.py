@@ -1,4 +1,4 @@
-"""Certificate.from_primal: multipliers recovered from a primal answer alone (issue 10).
+"""Certificate.from_primal: multipliers recovered from a primal answer alone.
 
 The answers certified here come from ``socp`` (Clarabel, accurate to its 1e-10 gap, so up to
 ~1e-5 s along the active faces) and ``nonlinear`` (polished); the multipliers are checked

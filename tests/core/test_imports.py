@@ -1,4 +1,4 @@
-"""The package's imports form no cycle (issue 10): walked from the source with ast.
+"""The package's imports form no cycle: walked from the source with ast.
 
 Every import statement counts, also those inside functions (a lazy import is still a
 dependency); ``if TYPE_CHECKING:`` blocks do not (they never run).  ``from X import name``

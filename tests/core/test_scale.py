@@ -1,4 +1,4 @@
-"""Scale invariance (issue 10): scaling a problem's load and limits by k scales its answer by
+"""Scale invariance: scaling a problem's load and limits by k scales its answer by
 k, from micronewtons to meganewtons, for every method this package's conic form serves; and
 memory linear in the number of contacts on the solve path."""
 

@@ -1,4 +1,4 @@
-"""``nonlinear``'s infeasible answers carry a Farkas ray (issue 10), checked here from scratch.
+"""``nonlinear``'s infeasible answers carry a Farkas ray, checked here from scratch.
 
 A ray (y, nu_U, nu_L, nu_f, nu_x >= 0) proves a load g infeasible when
 z = G^T y + J (nu_U - nu_L) - E^T nu_f + E^T nu_x lies in every contact's dual cone

@@ -5,14 +5,14 @@ studies the slow loads keeps telling the truth about them."""
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import graspforce.scenarios as scenarios
+from _paths import BENCHMARKS
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+sys.path.insert(0, str(BENCHMARKS))
 from newton_replica import replay
 
 

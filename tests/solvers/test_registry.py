@@ -1,4 +1,4 @@
-"""The solver registry (issue 10): explicit solvers, one bounded weak-keyed cache."""
+"""The solver registry: explicit solvers, one bounded weak-keyed cache."""
 
 from __future__ import annotations
 

@@ -39,25 +39,33 @@ def test_show_html_in_browser(driver, tmp_path, capsys):
     errors = open_page(driver, page)
     assert errors == []
     names = driver.execute_script(
-        "return document.querySelector('.js-plotly-plot').data.map(t => t.name)")
+        "return document.querySelector('.js-plotly-plot').data.map(t => t.name)"
+    )
     assert "object" in names and "friction cones" in names
     n = driver.execute_script(
         "const d = document.querySelector('.js-plotly-plot').data;"
-        "return d.find(t => t.name === 'contacts').x.length;")
+        "return d.find(t => t.name === 'contacts').x.length;"
+    )
     assert n == 15  # the paper's power grasp: 15 contacts
     hover = driver.execute_script(
         "const d = document.querySelector('.js-plotly-plot').data;"
-        "return d.find(t => t.name === 'contacts').hovertext[2];")
+        "return d.find(t => t.name === 'contacts').hovertext[2];"
+    )
     assert hover.startswith("<b>contact 3: index proximal phalanx</b>")
     assert "margin to slipping" in hover and "N m" in hover
     # the "hide cones" button hides the cones (plotly's legendonly state)
     driver.execute_script(
         "Array.from(document.querySelectorAll('.updatemenu-button'))"
-        ".find(b => b.textContent === 'hide cones').dispatchEvent(new MouseEvent('click'));")
+        ".find(b => b.textContent === 'hide cones').dispatchEvent(new MouseEvent('click'));"
+    )
     time.sleep(0.5)
-    assert driver.execute_script(
-        "const d = document.querySelector('.js-plotly-plot').data;"
-        "return d.find(t => t.name === 'friction cones').visible;") == "legendonly"
+    assert (
+        driver.execute_script(
+            "const d = document.querySelector('.js-plotly-plot').data;"
+            "return d.find(t => t.name === 'friction cones').visible;"
+        )
+        == "legendonly"
+    )
     shot = tmp_path / "shot.png"
     driver.save_screenshot(str(shot))
     img = _png(shot)
@@ -66,12 +74,17 @@ def test_show_html_in_browser(driver, tmp_path, capsys):
     driver.execute_script(
         "const gd = document.querySelector('.js-plotly-plot');"
         "const idx = gd.data.map((t, i) => i).filter(i => gd.data[i].name !== 'object');"
-        "Plotly.restyle(gd, {visible: false}, idx);")
+        "Plotly.restyle(gd, {visible: false}, idx);"
+    )
     driver.save_screenshot(str(shot))
     assert _bluish(_png(shot)) > 0.05
     # and the toggle buttons exist
-    assert driver.execute_script(
-        "return Array.from(document.querySelectorAll('.updatemenu-button')).length") == 4
+    assert (
+        driver.execute_script(
+            "return Array.from(document.querySelectorAll('.updatemenu-button')).length"
+        )
+        == 4
+    )
 
 
 def test_report_pages_in_browser(driver, tmp_path, capsys):

@@ -5,16 +5,16 @@ path (same codes and iteration counts), and its phases must add up to the loop t
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import graspforce.scenarios as scenarios
+from _paths import BENCHMARKS
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+sys.path.insert(0, str(BENCHMARKS))
 import kernel_profile as KP
 
 # the real-time kernels compile once per session, before these tests (tests/conftest.py)

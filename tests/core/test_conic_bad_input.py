@@ -1,4 +1,4 @@
-"""Bad values on the conic form's entry points become InputError / DimensionError (issue 10)."""
+"""Bad values on the conic form's entry points become InputError / DimensionError."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Progress that tells the truth (issue 23): the commands say on stderr what a slow step is
+"""Progress that tells the truth: the commands say on stderr what a slow step is
 doing, stdout stays the command's output (pure JSON with --json), ``-q`` silences them; the
 study's workers warm up (numba compiles) in a "compiling" phase of their own before the
 chunks, whose bar and time estimate start only then."""
@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 
+from _paths import EXAMPLES
 from graspforce.cli import main
 from graspforce.cli.common import compile_note
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 YAML = str(EXAMPLES / "antipodal.yaml")
 
 

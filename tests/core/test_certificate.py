@@ -1,4 +1,4 @@
-"""Certificate.from_multipliers / from_ray: the dual side of an answer (issue 10)."""
+"""Certificate.from_multipliers / from_ray: the dual side of an answer."""
 
 from __future__ import annotations
 

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_realtime_certificate import assert_certifies
 
 import graspforce as gf
 import graspforce.scenarios as scenarios
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
-from test_realtime_certificate import assert_certifies
 
 # the real-time kernels compile once per session, before these tests (tests/conftest.py)
 pytestmark = pytest.mark.usefixtures("compiled_realtime")

@@ -1,5 +1,5 @@
 """The real-time answers' certificates: kernel duals for solve and solve_batch, Farkas rays for
-infeasible loads (issue 10).  The Farkas conditions are checked here from scratch, not by
+infeasible loads.  The Farkas conditions are checked here from scratch, not by
 Certificate.from_ray."""
 
 from __future__ import annotations

@@ -13,6 +13,7 @@ import pytest
 
 import graspforce as gf
 import graspforce.scenarios as scenarios
+from _paths import BENCHMARKS
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
@@ -80,7 +81,7 @@ def test_table_scan_picks_what_the_rule_picks(seed):
 
 def test_chord_steps_keep_socps_answers():
     """The tripod's sweep ends most loads with a chord step (benchmarks/newton_replica.py
-    counts them; tests/test_newton_replica.py checks the counts are the kernel's): every
+    counts them; tests/realtime/test_newton_replica.py checks the counts are the kernel's): every
     answer still equals socp's."""
     sc = scenarios.paper_grasp("tripod", "soft")
     loads = np.ascontiguousarray(scenarios.loads("tripod")[::4])
@@ -101,9 +102,8 @@ def test_the_iterates_own_x_is_its_rays_cone_projection():
     z, and every contact's set is its pure cone K.  Checked on solved states of the cylinder's
     random order against the pure-cone projections (f = 0) of -A^T w / 2."""
     import sys
-    from pathlib import Path
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    sys.path.insert(0, str(BENCHMARKS))
     from newton_replica import KernelView
 
     from graspforce.realtime.cones import project_contact

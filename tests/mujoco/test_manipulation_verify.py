@@ -4,18 +4,18 @@ applied), and fails with half the squeeze or beyond the plan's largest speed-up.
 from __future__ import annotations
 
 import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import graspforce as gf
+from _paths import EXAMPLES
 from graspforce.errors import InputError
 from graspforce.manipulation import plan, verify_plan
 
 pytestmark = pytest.mark.mujoco  # verify_plan simulates the pour in MuJoCo
 
-_EX = Path(__file__).resolve().parents[1] / "examples" / "manipulation.py"
+_EX = EXAMPLES / "manipulation.py"
 _spec = importlib.util.spec_from_file_location("manipulation_example", _EX)
 example = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(example)

@@ -1,4 +1,4 @@
-"""Every example runs, and writes only where it is told (issue 23).
+"""Every example runs, and writes only where it is told.
 
 The examples run in a fresh clone of this checkout (``git clone`` of the committed HEAD), with
 the clone's own package first on the path, from the clone's root, as a user would run them:
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from _paths import ROOT
 
 #: example -> (default --out folder, the files it writes there); ``mujoco`` marks need MuJoCo
 EXAMPLES = [
