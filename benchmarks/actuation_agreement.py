@@ -20,9 +20,11 @@ import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "solvers"))
+
+from test_actuation import _cvxpy_actuated, _synergy_case
 
 import graspforce as gf
-from test_actuation import _cvxpy_actuated, _synergy_case
 
 CASES = ((6, 2, 0, "hard"), (7, 3, 1, "hard"), (5, 1, 2, "soft"), (6, 6, 0, "hard"))
 
