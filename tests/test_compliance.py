@@ -78,3 +78,40 @@ def test_bad_input():
         compliance(p, KN, np.array([[1.0, 2.0], [2.0, 1.0]]))  # not positive definite
     with pytest.raises(InputError):
         compliance(gf.ForceProblem(p.grasp), KN, KQ)  # no Jacobian
+
+
+def test_indeterminate_squeeze_by_hand():
+    """The pinch's one internal force is the squeeze (l_n1 = l_n2).  One prismatic joint per
+    finger along its normal feels it (tau_i = l_n,i): determinate.  A jaw whose one joint
+    slides along x (both contacts' tangent rows) does not: D is the squeeze itself.  Two
+    normal joints driven by one actuator on their difference, their sum a rigid coupling:
+    the squeeze loads only the coupling, D the squeeze again."""
+    from graspforce.analysis import indeterminate_contacts, indeterminate_forces
+
+    assert indeterminate_forces(_pinch()).shape == (6, 0)
+    cs = _pinch().grasp.contacts
+    jaw = np.zeros((6, 1))
+    jaw[1, 0] = jaw[4, 0] = 1.0  # contact frames: rows (n, t, o); t along x here
+    for c in cs:
+        assert np.allclose(c.frame[:, 1], [1, 0, 0]) or np.allclose(c.frame[:, 1], [-1, 0, 0])
+    jaw[4, 0] = cs[0].frame[0, 1] * cs[1].frame[0, 1]  # the same world direction x
+    squeeze = np.array([1, 0, 0, 1, 0, 0]) / np.sqrt(2)
+    for problem in (
+        gf.ForceProblem(gf.Grasp(cs), jacobian=jaw),
+        gf.ForceProblem(
+            gf.Grasp(cs),
+            jacobian=np.eye(6)[:, [0, 3]],
+            actuation=gf.Actuation([[1.0], [-1.0]], [-5], [5], couplings=[[1.0], [1.0]]),
+        ),
+    ):
+        D = indeterminate_forces(problem)
+        assert D.shape == (6, 1)
+        assert np.allclose(np.abs(D[:, 0]), squeeze, atol=1e-12)
+        assert indeterminate_contacts(problem, D) == [0, 1]
+
+
+def test_indeterminate_needs_a_jacobian():
+    from graspforce.analysis import indeterminate_forces
+
+    with pytest.raises(InputError, match="Jacobian"):
+        indeterminate_forces(gf.ForceProblem(_pinch().grasp))

@@ -4,6 +4,7 @@ block through its own servos, Adroit's ball as an object (third-party assets ski
 from __future__ import annotations
 
 import importlib.util
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -178,3 +179,32 @@ def test_shadow_optimal_answers_hold_through_its_own_actuators(shadow_closed, gr
     res = gf.verify(sc, sol, hold_factor=False)
     assert res.mode == "own" and not res.settings["clipped"]
     assert res.held, res.summary()
+
+
+def test_shadow_grasp_is_statically_indeterminate_and_says_so(shadow_closed):
+    """The palm's two contacts (8 rows) on 2 wrist joints and the thumb's proximal contact
+    (4 rows) on 2 joints leave internal forces no actuator sees: adding one to the plan
+    changes no actuator force, so the controls cannot fix it; describe, verify and a
+    one-time warning say so."""
+    import graspforce.mujoco.contacts as contacts_module
+
+    contacts_module._WARNED_INDETERMINATE.clear()
+    with pytest.warns(UserWarning, match="statically indeterminate"):
+        sc, _, _ = _shadow_scene(shadow_closed, GRAVITIES[0])
+    D = sc.indeterminate
+    assert D.shape[1] > 0
+    np.testing.assert_allclose(D.T @ D, np.eye(D.shape[1]), atol=1e-12)
+    np.testing.assert_allclose(sc.problem.G @ D, 0, atol=1e-12)
+    sol = gf.solve(sc.problem, sc.weight)
+    other = sol.lam + 0.05 * D[:, 0]  # the same load, the same actuator forces
+    np.testing.assert_allclose(sc.problem.G @ other, sc.problem.G @ sol.lam, atol=1e-12)
+    act = sc.actuation
+    np.testing.assert_allclose(
+        act.actuator_forces(sc.joint_jacobian.T @ other), sc.actuator_forces(sol), atol=1e-12
+    )
+    assert "statically indeterminate" in sc.describe()
+    res = gf.verify(sc, sol, hold_factor=False, duration=0.1)
+    assert res.indeterminate == D.shape[1] and "indeterminate" in res.summary()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # once: the same scene again is silent
+        _shadow_scene(shadow_closed, GRAVITIES[0])

@@ -15,6 +15,8 @@ from .compliance import (
     contact_stiffness,
     controllable_internal_forces,
     grasp_stiffness,
+    indeterminate_contacts,
+    indeterminate_forces,
 )
 from .gradients import Gradients, gradients
 from .indices import TaskMargin, box_vertices, grasp_indices, task_margin
@@ -44,6 +46,8 @@ __all__ = [
     "gradients",
     "grasp_indices",
     "grasp_stiffness",
+    "indeterminate_contacts",
+    "indeterminate_forces",
     "plot_capacity_map",
     "sphere",
     "task_margin",

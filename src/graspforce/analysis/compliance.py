@@ -30,6 +30,19 @@ Parametrisation of the stiffnesses (:func:`contact_stiffness`): per contact a no
 [N/m], a tangential k_t [N/m] (both tangent axes) and, for soft contacts, a torsional
 k_m [N m/rad], diagonal in the contact frame; joint stiffness k_q [N m/rad] per joint
 (diagonal).  Full matrices can be passed instead.
+
+Static indeterminacy (:func:`indeterminate_forces`): the contact forces lambda a hand can
+command are fixed by its controls only up to the internal forces no control row sees,
+
+    D = null(G) ∩ null(R_c^T),
+
+with R_c the rows the controls fix (:class:`graspforce.core.actuation.LimitRows`): with an
+actuation its actuator rows J_u and the mechanism's equality rows J_N (a force in D changes
+neither u nor the unreachable torques, only the free coupling forces eta); without one, the
+joint rows J (the joints are the actuators).  A direction of D is a self-balanced force
+pattern that loads no actuator (two palm contacts squeezing against each other through the
+wrist, a finger pressing along its own links): which multiple of it the hand actually
+applies is decided by the compliance of contacts and links, not by the plan.
 """
 
 from __future__ import annotations
@@ -40,6 +53,7 @@ import numpy as np
 
 from ..core.checks import check_matrix
 from ..core.problem import ForceProblem
+from ..core.tolerances import RANK_RTOL
 from ..errors import InputError
 
 __all__ = [
@@ -48,6 +62,8 @@ __all__ = [
     "contact_stiffness",
     "controllable_internal_forces",
     "grasp_stiffness",
+    "indeterminate_contacts",
+    "indeterminate_forces",
 ]
 
 
@@ -155,3 +171,43 @@ def controllable_internal_forces(
 ) -> np.ndarray:
     """Orthonormal basis (m, r) of the internal forces the joints can control, range(P)."""
     return compliance(problem, contact, joint).controllable
+
+
+def indeterminate_forces(problem: ForceProblem) -> np.ndarray:
+    """Orthonormal basis (m, d) of D = null(G) ∩ null(R_c^T) (module docstring): the internal
+    forces the hand's controls cannot see.  d = 0: the controls determine lambda for a given
+    load.  Rows are scaled to unit length first (G mixes N and N m rows; a null space does not
+    depend on row scale), and a singular value counts when above RANK_RTOL of the largest.
+
+    Raises InputError without a Jacobian (there are no control rows to compare with)."""
+    p = problem
+    if p.jacobian is None:
+        raise InputError(
+            "indeterminacy needs the hand Jacobian (ForceProblem(jacobian=...)): without it "
+            "nothing says which forces the hand controls"
+        )
+    rows = p.limit_rows
+    if p.actuation is None:
+        controlled = rows.matrix[:, rows.joints]
+    else:
+        controlled = rows.matrix[:, rows.n_joints :]  # actuator and equality rows
+    stacked = np.vstack([p.G, controlled.T])
+    norms = np.linalg.norm(stacked, axis=1)
+    stacked = stacked[norms > 0] / norms[norms > 0, None]
+    _, s, vt = np.linalg.svd(stacked, full_matrices=True)
+    rank = int(np.sum(s > RANK_RTOL * s[0])) if s.size and s[0] > 0 else 0
+    return vt[rank:].T.copy()
+
+
+def indeterminate_contacts(problem: ForceProblem, basis: np.ndarray | None = None) -> list[int]:
+    """The contacts (0-based) whose forces a direction of D = :func:`indeterminate_forces`
+    moves (a block of D's rows with norm above 1e-9): where the plan's lambda is not what
+    the controls fix."""
+    D = indeterminate_forces(problem) if basis is None else basis
+    if D.shape[1] == 0:
+        return []
+    return [
+        i
+        for i in range(problem.n_contacts)
+        if np.linalg.norm(D[problem.offsets[i] : problem.offsets[i + 1]]) > 1e-9
+    ]

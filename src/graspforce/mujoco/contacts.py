@@ -24,7 +24,9 @@ weight ``[m·g_model; 0]`` with ``g_model = opt.gravity``.
 from __future__ import annotations
 
 import copy
+import warnings
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -64,6 +66,34 @@ class MujocoScenario:
     hand_actuation: HandActuation | None = field(default=None, repr=False)
     contact_geoms: list = field(default_factory=list, repr=False)  # (hand, object, dist, condim)
     source: str = "collision"  # where the contacts came from
+
+    @cached_property
+    def indeterminate(self) -> np.ndarray:
+        """Orthonormal basis (m, d) of the internal forces no control sees, null(G) ∩
+        null(R_c^T) (:func:`graspforce.analysis.indeterminate_forces`).  d > 0: the grasp is
+        statically indeterminate and the plan's λ is not determined by ``controls``: the hand
+        applies λ + D c for some c that MuJoCo's contact compliance picks."""
+        from graspforce.analysis.compliance import indeterminate_forces
+
+        return indeterminate_forces(self.problem)
+
+    def indeterminacy_note(self) -> str:
+        """One line on :attr:`indeterminate` ("" when the controls determine λ)."""
+        from graspforce.analysis.compliance import indeterminate_contacts
+
+        D = self.indeterminate
+        if D.shape[1] == 0:
+            return ""
+        m = self.hand.model
+        who = ", ".join(
+            f"{i + 1} {m.body(self.contact_bodies[i]).name}"
+            for i in indeterminate_contacts(self.problem, D)
+        )
+        return (
+            f"statically indeterminate: {D.shape[1]} internal-force direction(s) no actuator "
+            f"sees (contacts {who}); the controls fix Jᵀλ, not λ there, so the hand may apply "
+            "other forces than the plan's (scenario.indeterminate)"
+        )
 
     @property
     def actuation(self):
@@ -113,6 +143,9 @@ class MujocoScenario:
             )
         if self.hand_actuation is not None:
             lines.append(self.hand_actuation.describe())
+        note = self.indeterminacy_note()
+        if note:
+            lines.append(note)
         return "\n".join(lines)
 
 
@@ -526,7 +559,7 @@ def grasp_at(
         rot = np.asarray(d.xmat[b]).reshape(3, 3)
         local.append(rot.T @ (c.position - np.asarray(d.xpos[b])))
     models = {c.model for c in cs}
-    return MujocoScenario(
+    sc = MujocoScenario(
         name=name or object_body,
         model=models.pop() if len(models) == 1 else "mixed",
         problem=problem,
@@ -547,6 +580,23 @@ def grasp_at(
         contact_geoms=info,
         source=source,
     )
+    _warn_indeterminate(sc)
+    return sc
+
+
+#: (source, object, contact bodies, d) already warned about
+_WARNED_INDETERMINATE: set = set()
+
+
+def _warn_indeterminate(sc: MujocoScenario) -> None:
+    """Warn once per model, object, contact set and dimension that λ is not what the controls
+    fix (:attr:`MujocoScenario.indeterminate`)."""
+    d = sc.indeterminate.shape[1]
+    key = (sc.hand.source, sc.object_name, tuple(sc.contact_bodies), d)
+    if d == 0 or key in _WARNED_INDETERMINATE:
+        return
+    _WARNED_INDETERMINATE.add(key)
+    warnings.warn(f"{sc.hand.source}: {sc.indeterminacy_note()}", stacklevel=3)
 
 
 def _with_gravity(hand: MujocoHand, gravity) -> MujocoHand:

@@ -14,10 +14,13 @@ has it (or as ``grasp_at(gravity=)`` set it), from the scenario's posture at res
   object's centre of mass (``xfrc_applied``).
 
 λ_k = λ_p + k (λ* - λ_p) as in :mod:`graspforce.mujoco.physics` (``squeeze`` k; the hold
-factor is the smallest k that holds). "Held": after ``settle`` the object moves less than
-``max_drift_mm`` and turns less than ``max_rotation_deg`` relative to the hand base until
-``duration``. The contact forces MuJoCo applies are reported beside the plan's, matched by
-the geom pair MuJoCo reported at the posture (else the nearest planned contact on the body).
+factor is the smallest k that holds). ``indeterminate`` counts the internal-force directions
+no control sees (:attr:`graspforce.mujoco.MujocoScenario.indeterminate`): along them the
+forces MuJoCo settles to are its compliance's choice, not the plan's. "Held": after
+``settle`` the object moves less than ``max_drift_mm`` and turns less than
+``max_rotation_deg`` relative to the hand base until ``duration``. The contact forces
+MuJoCo applies are reported beside the plan's, matched by the geom pair MuJoCo reported at
+the posture (else the nearest planned contact on the body).
 """
 
 from __future__ import annotations
@@ -188,6 +191,7 @@ def verify_own(
         squeeze=float(squeeze),
         mode="own",
         unplanned_force=float(unplanned),
+        indeterminate=int(sc.indeterminate.shape[1]),
         settings={
             **opts,
             "timestep": sim.model.opt.timestep,

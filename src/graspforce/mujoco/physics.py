@@ -115,6 +115,9 @@ class VerifyResult:
     unplanned_force: float = 0.0  # [N] total normal force at contacts not in the plan
     servo_torque: float = 0.0  # [N·m] largest posture-servo torque at the end (hand mode)
     settings: dict = field(default_factory=dict)
+    #: directions of internal force no control sees (own mode; 0: the controls fix λ, so
+    #: MuJoCo's forces should approach the plan's; > 0: they may differ along those)
+    indeterminate: int = 0
 
     def summary(self) -> str:
         word = "held" if self.held else "SLIPS"
@@ -134,6 +137,11 @@ class VerifyResult:
             lines.append(f"  posture servo torque at the end: {self.servo_torque:.3g} N·m")
         if self.unplanned_force > 0:
             lines.append(f"  unplanned contacts carry {self.unplanned_force:.3g} N (normal)")
+        if self.indeterminate:
+            lines.append(
+                f"  statically indeterminate: {self.indeterminate} internal-force direction(s) "
+                "no actuator sees; MuJoCo's contact compliance, not the plan, sets λ along them"
+            )
         return "\n".join(lines)
 
 
