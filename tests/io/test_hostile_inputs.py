@@ -184,7 +184,11 @@ def test_non_regular_files_are_named(tmp_path, capsys):
 @pytest.mark.parametrize(
     "text, match",
     [
-        ("a: " + "[" * 2000 + "]" * 2000, r"nesting depth \(line 1, column \d+\)"),
+        # PyYAML >= 6.0.2 stops the parse with its position; 6.0.1 parses, our depth check refuses
+        (
+            "a: " + "[" * 2000 + "]" * 2000,
+            r"nesting (depth \(line 1, column \d+\)|deeper than \d+ levels)",
+        ),
         (ONE + "<<: {name: x}\n", r"merge keys .*\(line 4, column 1\)"),
         (ONE + "? [1, 2]\n: 3\n", r"plain value .*\(line 4, column 3\)"),
         (ONE + "---\n" + ONE, r"single document.*\(line 4, column 1\)"),

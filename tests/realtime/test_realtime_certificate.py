@@ -279,8 +279,8 @@ def test_gf_solve_realtime_reports_the_certificate():
         (lambda rt: rt.warm_start(np.full(rt.multipliers.size, np.nan)), InputError),
         (lambda rt: rt.warm_start(np.zeros(rt.multipliers.size + 1)), DimensionError),
         (lambda rt: rt.solve_batch(np.zeros((2, 6, 1))), DimensionError),
-        (lambda rt: rt.solve_batch(True), DimensionError),
-        (lambda rt: rt.solve_into(None, np.empty(rt.problem.n_vars)), DimensionError),
+        (lambda rt: rt.solve_batch(True), InputError),  # not a number: "got bool True"
+        (lambda rt: rt.solve_into(None, np.empty(rt.problem.n_vars)), InputError),  # "got null"
         (lambda rt: rt.solve_into(np.zeros(6), [0.0] * rt.problem.n_vars), DimensionError),
     ],
 )
