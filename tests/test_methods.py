@@ -288,3 +288,30 @@ def test_compare_bad_input():
         compare(rg.problem, rg.wrench, repeat=0)
     with pytest.raises(InputError):
         compare(rg.problem, [1, 2, 3])
+
+
+@pytest.mark.parametrize(
+    ("method", "kind"),
+    [("socp", "quadratic"), ("lmi", "quadratic"), ("linear", "sum"), ("socp_sum", "sum"),
+     ("realtime", "quadratic"), ("barrier", "barrier")],
+)  # fmt: skip
+def test_objective_kind_says_what_objective_measures(method, kind):
+    """objective_kind names the quantity in objective: ||lambda||^2 for "quadratic", the sum
+    of normal forces for "sum" (the barrier cost V is the barrier's own, checked elsewhere)."""
+    rg = random_grasp(1, 3, "hard")
+    sol = gf.solve(rg.problem, rg.wrench, method=method)
+    assert sol.found and sol.objective_kind == kind
+    lam = sol.lam
+    if kind == "quadratic":
+        assert sol.objective == pytest.approx(lam @ lam, rel=1e-9)
+    elif kind == "sum":
+        assert sol.objective == pytest.approx(lam[rg.problem.normal_index].sum(), rel=1e-9)
+    else:
+        assert sol.objective == sol.info["barrier_cost"]
+
+
+def test_objective_kind_is_checked():
+    rg = random_grasp(1, 3, "hard")
+    with pytest.raises(InputError, match="objective_kind"):
+        gf.Solution(rg.problem, rg.wrench, np.zeros(rg.problem.n_vars), "optimal", "mine",
+                    objective_kind="squared")  # fmt: skip

@@ -56,6 +56,7 @@ import numpy as np
 from ..errors import InputError
 from ._kkt import (
     QUADRATIC,
+    SUM,
     _checked,
     _gap,
     _Multipliers,
@@ -77,9 +78,19 @@ from .status import SOLUTION_STATUSES, Status
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
 
-__all__ = ["STATUSES", "TOLERANCES", "Certificate", "Solution", "force_scale", "relative"]
+__all__ = [
+    "OBJECTIVE_KINDS",
+    "STATUSES",
+    "TOLERANCES",
+    "Certificate",
+    "Solution",
+    "force_scale",
+    "relative",
+]
 
 STATUSES = SOLUTION_STATUSES
+#: the values of :attr:`Solution.objective_kind`
+OBJECTIVE_KINDS = (QUADRATIC, SUM, "barrier")
 
 #: Relative tolerances (see the module docstring for the scale each is relative to).
 #: ``equilibrium``/``cone``/``torque`` are the primal acceptance tests of :meth:`Solution.check`;
@@ -322,8 +333,23 @@ class Solution:
     one) the :class:`Certificate` that proves it.
 
     ``lam`` is the stacked contact force (m,) in contact frames [N, N m] (NaN when no
-    answer exists).  ``objective`` is ||lambda||^2 [N^2] for quadratic methods and the sum of
-    normal forces [N] for ``linear`` and ``socp_sum``.
+    answer exists).  ``objective`` (NaN without an answer) depends on the method, and
+    ``objective_kind`` says which:
+
+    ==================================================  ==============  ======================
+    method                                              objective_kind  objective
+    ==================================================  ==============  ======================
+    socp, realtime, lmi, nonlinear, rnn, learned,       "quadratic"     ||lambda||^2 [N^2]
+    capacity (analysis)
+    linear, socp_sum                                    "sum"           sum_i l_n,i [N]
+    barrier                                             "barrier"       Bicchi's barrier cost
+                                                                        V (dimensionless)
+    ==================================================  ==============  ======================
+
+    ||lambda||^2 sums every component (a soft contact's torsion l_m in N m too), unweighted
+    by the torsion weight; "sum" adds the normal forces only; ``barrier`` reports "barrier"
+    when its cost V was evaluated (else "quadratic").  Compare objectives of different
+    methods through ``lam`` (e.g. ``sol.lam @ sol.lam``), never directly.
     """
 
     problem: ForceProblem
@@ -336,12 +362,19 @@ class Solution:
     iterations: int = 0
     info: dict[str, Any] = field(default_factory=dict)
     certificate: Certificate | None = None
+    #: what ``objective`` measures: "quadratic" (||lambda||^2 [N^2]), "sum" (sum of the
+    #: normal forces [N]) or "barrier" (the barrier cost V); see the table above
+    objective_kind: str = QUADRATIC
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
             allowed = tuple(s.value for s in STATUSES)
             raise InputError(f"status must be one of {allowed}, got {self.status!r}")
         self.status = Status(self.status)
+        if self.objective_kind not in OBJECTIVE_KINDS:
+            raise InputError(
+                f"objective_kind must be one of {OBJECTIVE_KINDS}, got {self.objective_kind!r}"
+            )
 
     @property
     def found(self) -> bool:

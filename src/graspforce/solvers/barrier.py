@@ -59,7 +59,8 @@ stationarity holds, ||dV/dy||_inf <= tol sum_ij |v'(sigma_ij)| (the gradient can
 round-off relative to its terms), and the forces pass the exact-constraint check (a
 stationary point outside the feasible set means the load is probably infeasible: the
 barrier cannot prove it, so the status is then ``numerical_error`` with that reason).
-``Solution.objective`` is V.  Hard and soft contacts (soft: the extension above).
+``Solution.objective`` is V (``objective_kind`` "barrier").  Hard and soft contacts (soft:
+the extension above).
 """
 
 from __future__ import annotations
@@ -325,4 +326,5 @@ class BarrierSolver(MethodSolver):
             )
         if "barrier_cost" in sol.info:
             sol.objective = sol.info["barrier_cost"]
+            sol.objective_kind = "barrier"
         return sol

@@ -163,6 +163,7 @@ class MethodSolver:
             iterations=int(iterations),
             info=info,
             certificate=certificate,
+            objective_kind="quadratic" if self.quadratic else "sum",
         )
         if sol.found and not sol.check():
             sol.status = Status.NUMERICAL_ERROR
