@@ -386,7 +386,10 @@ def test_solve_many_compiles_members_with_an_actuation():
         assert res.status[i] == ref.status
         if ref.found:
             assert res.objective[i] == pytest.approx(ref.objective, rel=1e-7)
-            np.testing.assert_allclose(res.forces[i], ref.lam, atol=1e-5 * np.abs(ref.lam).max())
+            lam = res.forces_of(i)
+            np.testing.assert_allclose(lam, ref.lam, atol=1e-5 * np.abs(ref.lam).max())
+            u = res.actuator_forces[i, : p.actuation.n_actuators]
+            np.testing.assert_allclose(u, p.actuation.actuator_forces(p.jacobian.T @ lam))
 
 
 # ------------------------------------------------------------------ the analysis layer

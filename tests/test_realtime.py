@@ -119,13 +119,19 @@ def test_batch_matches_single_solves():
     batch = RealtimeSolver(problem).solve_batch(loads)
     single = RealtimeSolver(problem)
     assert len(batch) == len(loads)
-    for g, a in zip(loads, batch):
+    assert batch.forces.shape == (len(loads), problem.n_vars)
+    assert batch.joint_torques.shape == (len(loads), problem.n_joints)
+    for i, (g, a) in enumerate(zip(loads, batch.solutions())):
         b = single.solve(g)
-        assert a.status == b.status
+        assert a.status == b.status == batch.status[i]
         if a.found:
             assert a.check()
             assert np.allclose(a.lam, b.lam, atol=1e-7 * max(1.0, np.abs(b.lam).max()))
-            assert a.joint_torques is not None
+            np.testing.assert_array_equal(batch.forces[i], a.lam)
+            np.testing.assert_allclose(batch.joint_torques[i], a.joint_torques)
+            assert batch.objective[i] == a.objective
+        else:
+            assert np.all(np.isnan(batch.forces[i])) and np.isnan(batch.objective[i])
 
 
 def test_solve_into_writes_the_same_forces():
@@ -158,7 +164,9 @@ def test_trajectory_crosses_into_infeasible_and_back():
     assert res.forces.shape == (T, problem.n_vars)
     assert res.joint_torques.shape == (T, problem.n_joints)
     assert np.all(np.isnan(res.forces[~res.found]))
-    assert np.all(res.latency > 0)
+    assert np.all(res.latency > 0) and res.smoothness == 0.0
+    np.testing.assert_array_equal(res.solve_time, res.latency)
+    assert res.solution(0).certificate.holds  # s = 0: each step certified from its forces
     # back on the feasible side the answers are the cold optimum again
     cold = RealtimeSolver(problem)
     for k in np.nonzero(res.found)[0][-20:]:

@@ -184,7 +184,7 @@ def test_batch_certificates_from_the_kernel_duals(model):
     stream) and socp's multipliers (binding limits and minimum normal forces)."""
     p = rt_problem(15, model, seed=13)
     loads = random_loads(50, 14)
-    batch = RealtimeSolver(p).solve_batch(loads)
+    batch = RealtimeSolver(p).solve_batch(loads).solutions()
     single = RealtimeSolver(p)
     socp = gf.get_solver(p, "socp")
     checked = binding = released = 0
@@ -214,7 +214,7 @@ def test_batch_infeasible_members_carry_the_ray(case):
     """Each infeasible member keeps the ray that proved it (the kernel's stored certificates
     change along the batch), the same one solve gives on the same stream."""
     p, loads = CASES[case]()
-    batch = RealtimeSolver(p).solve_batch(loads)
+    batch = RealtimeSolver(p).solve_batch(loads).solutions()
     single = RealtimeSolver(p)
     n = 0
     for g, a in zip(loads, batch):
@@ -299,7 +299,8 @@ def test_unknown_realtime_option():
 
 
 def test_an_empty_batch_is_empty():
-    assert RealtimeSolver(rt_problem(4, "hard", seed=3)).solve_batch(np.zeros((0, 6))) == []
+    res = RealtimeSolver(rt_problem(4, "hard", seed=3)).solve_batch(np.zeros((0, 6)))
+    assert len(res) == 0 and res.solutions() == [] and res.forces.shape[0] == 0
 
 
 @pytest.mark.parametrize("model", ["hard", "soft"])
@@ -308,7 +309,7 @@ def test_paper_sweep_batch_members_all_certify(model):
     kernel certificate holds and every infeasible one carries a ray that proves it."""
     sc = gf.scenarios.paper_grasp("tripod", model=model)
     p, loads = sc.problem, gf.scenarios.loads("tripod")[::10]
-    sols = RealtimeSolver(p).solve_batch(loads)
+    sols = RealtimeSolver(p).solve_batch(loads).solutions()
     n_inf = 0
     for g, s in zip(loads, sols):
         if s.found:

@@ -147,7 +147,7 @@ def test_certificate_from_the_kernel_duals(model):
             binding += len(c.binding_torques) > 0
     assert checked > 5 and binding > 0
     batch = rt.solve_batch(random_loads(5, 15))
-    assert all(s.certificate.holds for s in batch if s.found)
+    assert all(s.certificate.holds for s in batch.solutions() if s.found)
 
 
 def test_max_normal_is_refused_not_ignored():

@@ -32,15 +32,22 @@ def _grasps(n, models, seed):
 
 
 def _agree(items, res, gs):
+    """Every member's row equals socp's answer; the padding after its m_i entries is NaN
+    (``items``: the first members of ``res``)."""
     for i, it in enumerate(items):
         p = it if isinstance(it, gf.ForceProblem) else gf.ForceProblem(it)
         b = gf.solve(p, gs[i])
         assert res.status[i] == b.status, (i, res.status[i], b.status)
+        assert res.sizes[i] == p.n_vars
+        assert np.all(np.isnan(res.forces[i, p.n_vars :]))
+        lam = res.forces_of(i)
         if b.found:
             assert abs(res.objective[i] - b.objective) <= 1e-6 * b.objective
-            np.testing.assert_allclose(res.forces[i], b.lam, atol=1e-4 * np.abs(b.lam).max())
+            np.testing.assert_allclose(lam, b.lam, atol=1e-4 * np.abs(b.lam).max())
+            if p.jacobian is not None:
+                np.testing.assert_allclose(res.joint_torques[i, : p.n_joints], p.jacobian.T @ lam)
         else:
-            assert np.all(np.isnan(res.forces[i]))
+            assert np.all(np.isnan(lam))
 
 
 @pytest.mark.parametrize("models", [("hard",), ("soft",), ("hard", "soft")])
@@ -117,6 +124,26 @@ def test_problems_with_torque_limits_in_the_compiled_batch():
     assert [s.status for s in sols] == list(res.status)
     rays = [s.certificate for s in sols if s.status == "infeasible"]
     assert rays and all(c is not None and c.holds for c in rays)  # with binding torque rows
+
+
+def test_members_of_different_sizes_share_padded_arrays():
+    """Grasps without a Jacobian next to problems with one: forces padded to the widest
+    member, joint torques NaN rows for the members without a Jacobian."""
+    items = [*_grasps(2, ("hard",), 21), *_problems(3, seed=22)]
+    w = [0.0, 0.0, -2.0, 0.0, 0.0, 0.0]
+    res = gf.solve_many(items, w)
+    sizes = [gf.ForceProblem(it).n_vars if isinstance(it, gf.Grasp) else it.n_vars
+             for it in items]  # fmt: skip
+    assert res.sizes.tolist() == sizes and res.forces.shape == (5, max(sizes))
+    ks = [it.n_joints for it in items[2:]]
+    assert res.joint_torques.shape == (5, max(ks))
+    assert np.all(np.isnan(res.joint_torques[:2]))
+    assert res.actuator_forces is None  # no member has an actuation
+    assert np.all(res.solve_time > 0) and res.iterations.shape == (5,)
+    assert not res.forces.flags.writeable  # the Solutions made from it stay consistent
+    with pytest.raises(IndexError):
+        res.solution(5)
+    assert res.solution(-1).status == res.status[-1]
 
 
 def test_zero_jacobian_column():
@@ -257,5 +284,10 @@ def test_other_methods_member_by_member():
     res = gf.solve_many(grasps, w, method="socp")
     _agree(grasps, res, np.tile(w, (4, 1)))
     assert not res.fallback.any()
+    assert res.method == "socp" and res.objective_kind == "quadratic"
+    sol = res.solution(1)  # the method's own answer, with its own certificate
+    assert sol.method == "socp" and sol.certificate is not None and sol.certificate.holds
+    lin = gf.solve_many(grasps, w, method="linear")
+    assert lin.objective_kind == "sum" and lin.solution(0).objective_kind == "sum"
     with pytest.raises(InputError, match="unknown method"):
         gf.solve_many(grasps, w, method="nope")

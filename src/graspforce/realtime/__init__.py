@@ -5,6 +5,9 @@
 - :func:`track` (``gf.track``): a load trajectory (T, 6) -> forces, joint torques, latencies,
   optionally smoothed (:func:`graspforce.manipulation.loads` builds the loads of a motion).
 - :func:`solve_many` (``gf.solve_many``): many different grasps at once, compiled, parallel.
+
+All three batch entry points return one :class:`BatchResult` (arrays first, a member's
+:class:`~graspforce.Solution` on request).
 """
 
 from __future__ import annotations
@@ -22,14 +25,14 @@ _depends_on(
     _os.path.join(_here, "cones.py"),
 )
 
-from .batch import BatchResult, solve_many  # noqa: E402
+from .batch import solve_many  # noqa: E402
+from .result import BatchResult  # noqa: E402
 from .solver import RealtimeSolver  # noqa: E402
-from .track import TrackResult, track  # noqa: E402
+from .track import track  # noqa: E402
 
 __all__ = [
     "BatchResult",
     "RealtimeSolver",
-    "TrackResult",
     "solve_many",
     "track",
 ]

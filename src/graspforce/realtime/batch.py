@@ -15,29 +15,29 @@ failed, undecided) is solved again by ``socp`` (counted in ``fallback``).
 from __future__ import annotations
 
 import os
+import time
+from collections.abc import Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass, field
 from functools import partial
-from itertools import pairwise
 
 import numba
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_matrix, check_vector
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
-from ..core.solution import Certificate, Solution
-from ..core.status import FINAL_CODES, KERNEL_STATUS, KernelCode, Status
+from ..core.solution import Solution
+from ..core.status import FINAL_CODES, KERNEL_STATUS, KernelCode
 from ..errors import DimensionError, InputError
-from ..solvers.farkas import FarkasRay
 from . import kernel as K
 from .batch_pack import check_problem, pack
 from .batch_setup import solve_chunk
-from .certificate import LazySolution
 from .notice import compile_notice
+from .result import BatchResult, padded_rows, primal_solution
 from .solver import kernel_tolerances
 
-__all__ = ["BatchResult", "solve_many"]
+__all__ = ["solve_many"]
 
 #: kernel status code -> status of the final codes ("" for the codes the socp fallback decides)
 _STATUS = np.full(max(KernelCode) + 1, "", dtype=object)
@@ -50,65 +50,7 @@ _BLOCK = 2048
 _POOL: tuple[tuple[int, int], ThreadPoolExecutor] | None = None
 
 
-@dataclass
-class BatchResult:
-    """Answers of :func:`solve_many`, one entry per grasp (in input order).
-
-    status : (n,) status strings as in :class:`Solution`; objective : (n,) ||lambda||^2
-    [N^2] (NaN without an answer); forces : list of (m_i,) stacked contact forces in contact
-    frames [N, N m] (NaN without an answer); iterations : (n,) Newton iterations;
-    fallback : (n,) True where the member was solved again by ``socp``.
-    """
-
-    status: np.ndarray
-    objective: np.ndarray
-    forces: list[np.ndarray]
-    iterations: np.ndarray
-    fallback: np.ndarray
-    problems: list = field(repr=False)
-    wrenches: np.ndarray = field(repr=False)
-
-    @property
-    def found(self) -> np.ndarray:
-        return self.status == Status.OPTIMAL
-
-    def solutions(self) -> list[Solution]:
-        """One :class:`Solution` per member (ForceProblems built here for Grasp members).
-
-        Every member's ``certificate`` is built on first access: an optimal member's from the
-        primal answer (:meth:`Certificate.from_primal`: the batch keeps no kernel
-        multipliers), an infeasible member's Farkas ray from the conic form's feasibility
-        problem (:class:`graspforce.solvers.farkas.FarkasRay`: the batch keeps no kernel
-        rays either; None if that problem cannot decide the load).
-        """
-        out = []
-        for i, item in enumerate(self.problems):
-            p = item if isinstance(item, ForceProblem) else ForceProblem(item)
-            g, lam = self.wrenches[i].copy(), self.forces[i].copy()
-            sol = LazySolution(
-                p,
-                g,
-                lam,
-                str(self.status[i]),
-                "realtime",
-                objective=float(self.objective[i]),
-                iterations=int(self.iterations[i]),
-                info={"fallback": bool(self.fallback[i]), "batch": True},
-            )
-            if sol.found:
-                sol.__dict__["_make_certificate"] = partial(Certificate.from_primal, p, g, lam)
-            elif sol.status == Status.INFEASIBLE:
-                sol.__dict__["_make_certificate"] = partial(_farkas_certificate, p, g)
-            out.append(sol)
-        return out
-
-
-def _farkas_certificate(problem: ForceProblem, g: np.ndarray) -> Certificate | None:
-    """The infeasibility certificate of an infeasible member (None when undecided)."""
-    return FarkasRay(problem)(g)[1]
-
-
-def _wrenches(wrenches: object, n: int) -> np.ndarray:
+def _wrenches(wrenches: ArrayLike, n: int) -> np.ndarray:
     """(n, 6) loads from one 6-vector (for every grasp) or an (n, 6) array."""
     try:
         one = np.ndim(wrenches) == 1
@@ -124,7 +66,10 @@ def _wrenches(wrenches: object, n: int) -> np.ndarray:
 
 
 def solve_many(
-    grasps_or_problems: object, wrenches: object, method: str = "realtime", max_iter: int = MAX_ITER
+    grasps_or_problems: Sequence[Grasp | ForceProblem],
+    wrenches: ArrayLike,
+    method: str = "realtime",
+    max_iter: int = MAX_ITER,
 ) -> BatchResult:
     """Solve one load per grasp (``wrenches`` (n, 6)) or one load for all (``(6,)``).
 
@@ -133,6 +78,15 @@ def solve_many(
     :class:`RealtimeSolver`).  ``method="realtime"`` (the default): compiled set-up and
     dual Newton solve of every member, parallel over the cores, ``socp`` again where the
     fast path fails (``fallback``); any other method name solves each member with it.
+
+    Returns a :class:`~graspforce.realtime.result.BatchResult`.  Members of different sizes
+    share NaN-padded arrays: ``forces`` is (n, max m_i) with member i's m_i = ``sizes[i]``
+    components first (``result.forces_of(i)`` without the padding), ``joint_torques`` and
+    ``actuator_forces`` likewise (None when no member has a Jacobian / actuation).
+    ``solve_time`` shares the compiled batch's wall time equally among the members (plus a
+    member's own fallback solve).  ``result.solution(i)`` builds member i's Solution (its
+    certificate on first access: from the primal answer, or a Farkas ray when infeasible;
+    members solved by another method, or by the fallback, keep that method's own Solution).
     """
     from ..solvers import methods
 
@@ -152,6 +106,7 @@ def solve_many(
     n = len(items)
     gs = _wrenches(wrenches, n)
     out = _Answers(n)
+    start = time.perf_counter()
     if method == "realtime":
         for i, it in enumerate(items):
             if isinstance(it, ForceProblem):
@@ -159,20 +114,26 @@ def solve_many(
         _fast_path(items, gs, max_iter, out)
     else:
         out.one_by_one(items, range(n), gs, method, redo=False)
-    return BatchResult(
-        out.status.astype(str), out.objective, out.forces, out.iterations, out.fallback, items, gs
-    )
+    return out.result(items, gs, method, time.perf_counter() - start)
 
 
 class _Answers:
-    """The per-member answers being filled in (status "" = not answered yet)."""
+    """The per-member answers being filled in (status "" = not answered yet).
+
+    The compiled blocks leave their forces in flat arrays (``blocks``: first member, member
+    starts in the flat array, the array); members solved one by one keep their Solution
+    (``solved``), which their rows and :meth:`BatchResult.solution` then take from.
+    """
 
     def __init__(self, n: int):
         self.status = np.full(n, "", dtype=object)
         self.objective = np.full(n, np.nan)
         self.iterations = np.zeros(n, dtype=np.int64)
         self.fallback = np.zeros(n, dtype=bool)
-        self.forces: list[np.ndarray] = [None] * n  # type: ignore[list-item]
+        self.sizes = np.zeros(n, dtype=np.int64)
+        self.own_time = np.zeros(n)  # a one-by-one solve's own time [s]
+        self.blocks: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self.solved: dict[int, Solution] = {}
 
     def one_by_one(self, items, indices, gs, method: str, redo: bool) -> None:
         """Solve the listed members with ``method`` (redo: the realtime fast path failed)."""
@@ -181,11 +142,73 @@ class _Answers:
         for i in indices:
             p = items[i] if isinstance(items[i], ForceProblem) else ForceProblem(items[i])
             sol = get_solver(p, method).solve(gs[i])
+            if redo:  # answered for realtime, as RealtimeSolver's fallback reports it
+                sol.method = "realtime"
+                sol.info["fallback"] = True
             self.fallback[i] = redo or bool(sol.info.get("fallback", False))
             self.status[i] = sol.status
             self.objective[i] = sol.objective if sol.found else np.nan
             self.iterations[i] = sol.iterations
-            self.forces[i] = sol.lam.copy() if sol.found else np.full(p.n_vars, np.nan)
+            self.sizes[i] = p.n_vars
+            self.own_time[i] = sol.solve_time
+            self.solved[i] = sol
+
+    def padded_forces(self) -> np.ndarray:
+        """(n, max m_i) forces, NaN after each member's m_i and where it has no answer."""
+        n = self.sizes.shape[0]
+        forces = np.full((n, int(self.sizes.max(initial=0))), np.nan)
+        for lo, vstart, lams in self.blocks:
+            sizes = np.diff(vstart)
+            rows = lo + np.repeat(np.arange(sizes.shape[0]), sizes)
+            cols = np.arange(lams.shape[0]) - np.repeat(vstart[:-1], sizes)
+            forces[rows, cols] = lams
+        for i, sol in self.solved.items():
+            forces[i] = np.nan
+            if sol.found:
+                forces[i, : sol.lam.shape[0]] = sol.lam
+        return forces
+
+    def result(self, items, gs, method: str, elapsed: float) -> BatchResult:
+        """The BatchResult of the filled-in answers (``elapsed`` [s]: the whole call)."""
+        n = len(items)
+        forces = self.padded_forces()
+        jac = [i for i, it in enumerate(items)
+               if isinstance(it, ForceProblem) and it.jacobian is not None]  # fmt: skip
+        torques = actuators = None
+        if jac:
+            tau: list[np.ndarray | None] = [None] * n
+            u: list[np.ndarray | None] = [None] * n
+            for i in jac:
+                p = items[i]
+                tau[i] = p.jacobian.T @ forces[i, : self.sizes[i]]
+                if p.actuation is not None:
+                    u[i] = p.actuation.actuator_forces(tau[i])
+            torques, actuators = padded_rows(tau, n), padded_rows(u, n)
+        own = self.own_time.sum()
+        shared = max(elapsed - own, 0.0) / n if method == "realtime" else 0.0
+        kind = "quadratic"
+        if method != "realtime":
+            kind = self.solved[0].objective_kind
+        member = partial(_member_solution, items, gs, forces, self, shared)
+        return BatchResult(
+            self.status.astype(str), self.objective, forces, self.sizes, torques, actuators,
+            self.own_time + shared, self.iterations, self.fallback, gs, method=method,
+            objective_kind=kind, _make_solution=member,
+        )  # fmt: skip
+
+
+def _member_solution(items, gs, forces, answers: _Answers, shared: float, i: int) -> Solution:
+    """Member i of a :func:`solve_many` result as a Solution (ForceProblem built here for a
+    Grasp member)."""
+    if i in answers.solved:
+        return answers.solved[i]
+    item = items[i]
+    p = item if isinstance(item, ForceProblem) else ForceProblem(item)
+    return primal_solution(
+        p, gs[i].copy(), forces[i, : answers.sizes[i]].copy(), str(answers.status[i]),
+        objective=float(answers.objective[i]), solve_time=shared,
+        iterations=int(answers.iterations[i]), info={"fallback": False, "batch": True},
+    )  # fmt: skip
 
 
 def _start_chunks(n: int, args: tuple, workers: int) -> list[Future]:
@@ -233,11 +256,12 @@ def _fast_path(items, gs, max_iter, out: _Answers) -> None:
             res = (lams, codes[lo:hi], its[lo:hi], objs[lo:hi])
             args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs[lo:hi],
                     tols, int(max_iter), pk.sizes, *res)  # fmt: skip
-            blocks.append((lo, hi, pk.vstart.tolist(), lams, _start_chunks(hi - lo, args, workers)))
+            blocks.append((lo, hi, pk.vstart, lams, _start_chunks(hi - lo, args, workers)))
         for lo, hi, vstart, lams, futures in blocks:
             for f in futures:
                 f.result()
-            out.forces[lo:hi] = [lams[a:b] for a, b in pairwise(vstart)]  # views of one array
+            out.blocks.append((lo, np.asarray(vstart, dtype=np.int64), lams))
+            out.sizes[lo:hi] = np.diff(vstart)
             c = codes[lo:hi]
             final = np.isin(c, FINAL_CODES)  # the rest (SETUP_FAILED, undecided, ...): socp
             out.status[lo:hi][final] = _STATUS[c[final]]

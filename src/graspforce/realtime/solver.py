@@ -16,9 +16,11 @@ from __future__ import annotations
 import math
 import operator
 import time
+from functools import partial
 from typing import Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_int, check_matrix, check_vector
 from ..core.conic_form import ConicForm
@@ -30,6 +32,7 @@ from ..errors import DimensionError, InputError
 from . import kernel as K
 from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
 from .notice import compile_notice
+from .result import BatchResult, actuator_rows
 
 __all__ = ["RealtimeSolver"]
 
@@ -510,16 +513,19 @@ class RealtimeSolver:
         self.stats["solves"] += 1
         return self._solution(g, lam, code, self._info, elapsed)
 
-    def solve_batch(self, wrenches: object) -> list[Solution]:
+    def solve_batch(self, wrenches: ArrayLike) -> BatchResult:
         """Solve many loads (n, 6) in order, each warm-started from the previous answer.
 
-        Each member keeps its own kernel multipliers (or, when infeasible, its Farkas ray), so
-        its ``certificate`` is built lazily from the kernel's duals as for :meth:`solve`.
+        Returns a :class:`~graspforce.realtime.result.BatchResult` (arrays first).  Each
+        member keeps its own kernel multipliers (or, when infeasible, its Farkas ray), so
+        ``result.solution(i).certificate`` is built lazily from the kernel's duals as for
+        :meth:`solve`.  Members whose fast path fails are solved by ``socp`` here (when
+        ``fallback`` is on), so the arrays hold every final answer.
         """
         self._check_unchanged()
         gs = np.ascontiguousarray(check_matrix(_LOADS, wrenches, (None, 6)))
-        n = gs.shape[0]
-        lams = np.empty((n, self.problem.n_vars))
+        n, p = gs.shape[0], self.problem
+        lams = np.empty((n, p.n_vars))
         start = time.perf_counter()
         codes, iters, duals, has_ray = self._solve_members(gs, lams)
         per = (time.perf_counter() - start) / max(n, 1)
@@ -527,18 +533,53 @@ class RealtimeSolver:
         if bad.size:
             raise InputError(f"wrenches must be finite; row(s) {bad.tolist()} are not")
         self.stats["solves"] += n
-        info = np.zeros(4)
-        out = []
-        for t in range(n):
-            info[0] = iters[t]
-            info[2] = lams[t] @ lams[t]  # the objective (the kernel's info is the last load's)
-            ray = duals[t] if has_ray[t] else None
-            out.append(
-                self._solution(
-                    gs[t].copy(), lams[t].copy(), int(codes[t]), info, per, duals[t], ray
-                )
-            )
-        return out
+        ok = codes == K.OPTIMAL
+        infeasible = (codes == K.INFEASIBLE) | (codes == K.OUTSIDE_RANGE)
+        self.stats["infeasible"] += int(infeasible.sum())
+        lams[~ok] = np.nan  # the kernel writes lambda only for an optimal answer
+        status = np.array([KERNEL_STATUS.get(int(c), Status.NUMERICAL_ERROR) for c in codes],
+                          dtype=str)  # fmt: skip
+        objective = np.where(ok, np.einsum("ij,ij->i", lams, lams), np.nan)
+        solve_time = np.full(n, per)
+        fallback = np.zeros(n, dtype=bool)
+        redone: dict[int, Solution] = {}
+        if self.fallback:
+            for t in np.nonzero(~ok & ~infeasible)[0].tolist():
+                sol = self._fallback(gs[t], int(codes[t]))
+                sol.solve_time += per
+                redone[t] = sol
+                lams[t] = sol.lam
+                status[t] = sol.status
+                objective[t] = sol.objective if sol.found else np.nan
+                iters[t] = sol.iterations
+                solve_time[t] = sol.solve_time
+                fallback[t] = True
+        member = partial(self._member_solution, gs, lams, codes, iters, objective, duals,
+                         has_ray, per, redone)  # fmt: skip
+        torques = None if p.jacobian is None else lams @ p.jacobian
+        return BatchResult(
+            status, objective, lams, np.full(n, p.n_vars), torques,
+            actuator_rows(p.actuation, torques), solve_time, iters, fallback, gs,
+            _make_solution=member,
+        )  # fmt: skip
+
+    def _member_solution(
+        self, gs, lams, codes, iters, objective, duals, has_ray, per, redone, t: int
+    ) -> Solution:
+        """Member t of a :meth:`solve_batch` result as a Solution (no counters change: the
+        batch counted its members when it solved them)."""
+        if t in redone:
+            return redone[t]
+        g, lam, code = gs[t].copy(), lams[t].copy(), int(codes[t])
+        if code == K.OPTIMAL:
+            w = duals[t]
+            make = lambda: self._duals.certificate(g, lam, w)  # noqa: E731
+            return optimal_solution(self.problem, g, lam, float(objective[t]), per,
+                                    int(iters[t]), make)  # fmt: skip
+        if code in (K.INFEASIBLE, K.OUTSIDE_RANGE):
+            return self._infeasible(g, lam, code, int(iters[t]), per,
+                                    duals[t] if has_ray[t] else None)  # fmt: skip
+        return self._no_answer(g, code, int(iters[t]), per)
 
     # -------------------------------------------------------------------- helpers
     def _solution(
@@ -564,27 +605,44 @@ class RealtimeSolver:
             return optimal_solution(p, g, lam, float(info[2]), elapsed, int(info[0]), make)
         if code in (K.INFEASIBLE, K.OUTSIDE_RANGE):
             self.stats["infeasible"] += 1
-            extra: dict[str, Any] = {"fallback": False, "reason": _REASON[code]}
-            if code == K.OUTSIDE_RANGE:
-                extra["range_residual"] = p.range_residual(g)
-            # lam is NaN: the kernel writes it only for an optimal answer
-            make = self._ray_maker(g, code, ray)
-            return lazy_solution(p, g, lam, Status.INFEASIBLE, math.nan, elapsed, int(info[0]),
-                                 extra, make)  # fmt: skip
+            return self._infeasible(g, lam, code, int(info[0]), elapsed, ray)
         if not self.fallback:
-            return Solution(
-                p,
-                g,
-                np.full(p.n_vars, np.nan),
-                KERNEL_STATUS[code],
-                "realtime",
-                solve_time=elapsed,
-                iterations=int(info[0]),
-                info={"fallback": False, **_NO_ANSWER.get(code, {})},
-            )
+            return self._no_answer(g, code, int(info[0]), elapsed)
         sol = self._fallback(g, code)
         sol.solve_time += elapsed
         return sol
+
+    def _infeasible(
+        self,
+        g: np.ndarray,
+        lam: np.ndarray,
+        code: int,
+        iterations: int,
+        elapsed: float,
+        ray: np.ndarray | None,
+    ) -> Solution:
+        """The infeasible answer of kernel code INFEASIBLE / OUTSIDE_RANGE (lam is NaN)."""
+        p = self.problem
+        extra: dict[str, Any] = {"fallback": False, "reason": _REASON[code]}
+        if code == K.OUTSIDE_RANGE:
+            extra["range_residual"] = p.range_residual(g)
+        make = self._ray_maker(g, code, ray)
+        return lazy_solution(p, g, lam, Status.INFEASIBLE, math.nan, elapsed, iterations, extra,
+                             make)  # fmt: skip
+
+    def _no_answer(self, g: np.ndarray, code: int, iterations: int, elapsed: float) -> Solution:
+        """The answer of a failed fast path without the socp fallback (``fallback=False``)."""
+        p = self.problem
+        return Solution(
+            p,
+            g,
+            np.full(p.n_vars, np.nan),
+            KERNEL_STATUS[code],
+            "realtime",
+            solve_time=elapsed,
+            iterations=iterations,
+            info={"fallback": False, **_NO_ANSWER.get(code, {})},
+        )
 
     def _ray_maker(self, g: np.ndarray, code: int, ray: np.ndarray | None):
         """A function building the infeasible answer's Farkas certificate (see

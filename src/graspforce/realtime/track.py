@@ -15,46 +15,24 @@ feasible).  After an infeasible step the next step starts unsmoothed.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_matrix
 from ..core.problem import ForceProblem
 from ..core.status import KERNEL_STATUS, KernelCode, Status
 from ..errors import InputError
+from .result import BatchResult, actuator_rows, primal_solution
 from .solver import RealtimeSolver
 
-__all__ = ["TrackResult", "track"]
+__all__ = ["track"]
 
 _OPTIMAL = KernelCode.OPTIMAL.value  # a plain int for the per-step test
 
 
-@dataclass
-class TrackResult:
-    """Forces along a trajectory of T loads.
-
-    forces : (T, m) stacked contact forces in contact frames [N, N m] (NaN rows where the
-        step has no answer).  joint_torques : (T, k) tau = J^T lambda [N m], or None without a
-        Jacobian.  status : (T,) status strings.  latency : (T,) wall-clock seconds per step.
-    fallback : (T,) True where the step fell back to ``socp``.  objective : (T,) ||lambda||^2.
-    """
-
-    forces: np.ndarray
-    joint_torques: np.ndarray | None
-    status: np.ndarray
-    latency: np.ndarray
-    fallback: np.ndarray
-    objective: np.ndarray
-    smoothness: float
-
-    @property
-    def found(self) -> np.ndarray:
-        """(T,) True where the step is optimal."""
-        return self.status == Status.OPTIMAL
-
-
-def _smoothness(value: object) -> float:
+def _smoothness(value: float) -> float:
     """The smoothness weight as a finite float >= 0 (InputError otherwise)."""
     if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
         raise InputError(f"smoothness must be a finite number >= 0, got {value!r}")
@@ -66,15 +44,20 @@ def _smoothness(value: object) -> float:
 
 def track(
     problem: ForceProblem,
-    wrench_trajectory: object,
+    wrench_trajectory: ArrayLike,
     smoothness: float = 0.0,
     solver: RealtimeSolver | None = None,
-) -> TrackResult:
+) -> BatchResult:
     """Solve a sequence of loads (T, 6) in order, each warm-started from the previous one.
 
     ``smoothness`` s >= 0 penalises s ||W (lambda_t - lambda_{t-1})||^2 (module docstring);
     ``solver`` reuses a set-up :class:`RealtimeSolver` for ``problem``.  A step whose fast path
     fails falls back to the unsmoothed exact ``socp`` optimum (flagged in ``fallback``).
+
+    Returns a :class:`~graspforce.realtime.result.BatchResult` of T members with ``latency``
+    (T,) [s], each step's wall-clock time, and ``smoothness``; ``objective`` is
+    ||lambda||^2 [N^2].  ``result.solution(t)`` builds step t's Solution, certified from
+    the primal answer when s = 0 (a smoothed step is not the plain optimum: no certificate).
     """
     if solver is None:
         solver = RealtimeSolver(problem)
@@ -87,6 +70,8 @@ def track(
     codes = np.zeros(T, dtype=np.int64)
     latency = np.zeros(T)
     fallback = np.zeros(T, dtype=bool)
+    iterations = np.zeros(T, dtype=np.int64)
+    info = solver._info  # the kernel's per-solve info: [0] the Newton iterations
     x0 = solver._x0
     weights = solver._weights
     c = s / (1.0 + s)
@@ -98,6 +83,7 @@ def track(
             code = solver.solve_into(gs[t], forces[t])
             latency[t] = time.perf_counter() - t0
             codes[t] = code
+            iterations[t] = info[0]
             fallback[t] = solver.stats["fallback"] > before
             if s > 0.0:
                 if code == _OPTIMAL:
@@ -115,4 +101,19 @@ def track(
     objective = np.where(
         ok, np.einsum("ij,ij->i", np.nan_to_num(forces), np.nan_to_num(forces)), np.nan
     )
-    return TrackResult(forces, torques, status, latency, fallback, objective, s)
+    member = partial(_step_solution, problem, gs, forces, status, objective, latency,
+                     iterations, fallback, s)  # fmt: skip
+    return BatchResult(
+        status, objective, forces, np.full(T, m), torques,
+        actuator_rows(problem.actuation, torques), latency, iterations, fallback, gs,
+        latency=latency, smoothness=s, _make_solution=member,
+    )  # fmt: skip
+
+
+def _step_solution(problem, gs, forces, status, objective, latency, iterations, fallback, s, t):
+    """Step t of a :func:`track` result as a Solution."""
+    return primal_solution(
+        problem, gs[t].copy(), forces[t].copy(), str(status[t]), objective=float(objective[t]),
+        solve_time=float(latency[t]), iterations=int(iterations[t]),
+        info={"fallback": bool(fallback[t]), "smoothness": s}, certify=s == 0.0,
+    )  # fmt: skip
