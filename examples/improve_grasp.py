@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 import graspforce as gf
-from graspforce.analysis import capacity, capacity_sensitivity, epsilon
+from graspforce.analysis import CapacitySensitivity, capacity, capacity_sensitivity, epsilon
 
 R, MU, F_MAX, MASS = 0.03, 0.5, 8.0, 0.2
 WEIGHT = np.array([0.0, 0.0, -9.81 * MASS, 0.0, 0.0, 0.0])
@@ -33,14 +33,14 @@ def grasp_at(points: np.ndarray) -> gf.ForceProblem:
     return gf.ForceProblem(gf.Grasp(contacts), max_normal=F_MAX)
 
 
-def surface_gradient(problem: gf.ForceProblem, sens: dict[str, np.ndarray]) -> np.ndarray:
+def surface_gradient(problem: gf.ForceProblem, sens: CapacitySensitivity) -> np.ndarray:
     """d t* / d (motion along the surface) per contact (n_c, 3): the position gradient in
     the tangent plane plus the normal's turn (moving by dp along the sphere turns n by
     -dp / R, i.e. tilts toward t and o by -(dp . t) / R and -(dp . o) / R)."""
     out = []
     for i, c in enumerate(problem.grasp.contacts):
         n, t, o = c.frame.T
-        g = sens["positions"][i] - (sens["normals"][i, 0] * t + sens["normals"][i, 1] * o) / R
+        g = sens.positions[i] - (sens.normals[i, 0] * t + sens.normals[i, 1] * o) / R
         out.append(g - (g @ n) * n)
     return np.array(out)
 

@@ -46,7 +46,7 @@ def main(argv=None) -> None:
         thumb = gf.Contact([0, -0.0105, 0], [0, 1, 0], mu=0.6, model=model, torsion=0.005)
         index = gf.Contact([0, 0.0105, 0], [0, -1, 0], mu=0.6, model=model, torsion=0.005)
         grasp = gf.Grasp([thumb, index])
-        closure = diagnostics(grasp)["force_closure"]
+        closure = diagnostics(grasp).force_closure
         print(f"{model}: rank(G) = {grasp.rank}, force closure: {closure}")
         sol = gf.solve(grasp, [0, 0, -W, 0, 0, 0])
         print(

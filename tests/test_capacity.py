@@ -255,7 +255,7 @@ def test_capacity_sensitivity_against_central_differences():
             fd = (
                 scale(moved(i, c.position + e, c.frame)) - scale(moved(i, c.position - e, c.frame))
             ) / (2 * h)
-            assert S["positions"][i, k] == pytest.approx(fd, rel=1e-4, abs=1e-3)
+            assert S.positions[i, k] == pytest.approx(fd, rel=1e-4, abs=1e-3)
         for k in range(2):
             rot = [
                 Rotation.from_rotvec(sg * h * _frame_rotation_axes(c.frame)[k]).as_matrix()
@@ -265,7 +265,7 @@ def test_capacity_sensitivity_against_central_differences():
                 scale(moved(i, c.position, rot[0] @ c.frame))
                 - scale(moved(i, c.position, rot[1] @ c.frame))
             ) / (2 * h)
-            assert S["normals"][i, k] == pytest.approx(fd, rel=1e-4, abs=1e-4)
+            assert S.normals[i, k] == pytest.approx(fd, rel=1e-4, abs=1e-4)
 
 
 @pytest.mark.parametrize("model", ["hard", "soft"])
@@ -287,7 +287,7 @@ def test_capacity_mu_sensitivity(model):
         fd = (capacity(problem(mus + h * e), d).scale - capacity(problem(mus - h * e), d).scale) / (
             2 * h
         )
-        assert S["mu"][i] == pytest.approx(fd, rel=1e-4, abs=1e-4)
+        assert S.mu[i] == pytest.approx(fd, rel=1e-4, abs=1e-4)
 
 
 def test_capacity_map_wrench_directions_and_infeasible_base():

@@ -60,7 +60,7 @@ def test_against_central_differences(seed, model):
     p, g = rg.problem, rg.wrench
     res = gradients(p, g)
     assert res.differentiable
-    assert res.active["linear"], "the torque limits bind (the helper makes them)"
+    assert res.active.linear, "the torque limits bind (the helper makes them)"
     m = p.n_vars
     for kind in ("wrench", "positions", "normals", "mu"):
         D = res[kind].reshape(m, -1)
@@ -83,7 +83,7 @@ def test_not_differentiable_at_an_active_set_change():
     upper = np.array([tau[0], np.inf, np.inf])
     p = gf.ForceProblem(p0.grasp, jacobian=J, torque_upper=upper)
     res = gradients(p, g, wrt=("wrench",))
-    assert not res.differentiable and res.degenerate == ["torque_upper 0"]
+    assert not res.differentiable and res.degenerate == ("torque_upper 0",)
     right, left = res.one_sided["wrench"]
     assert not np.allclose(right, left)
     # one-sided differences: steps large against the interior-point answer's accuracy at a

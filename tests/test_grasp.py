@@ -66,20 +66,20 @@ def test_two_hard_contacts_rank_five_and_unresisted_axis():
     d = g.unresisted_directions()
     assert d.shape == (6, 1)
     assert np.allclose(np.abs(d[:, 0]), [0, 0, 0, 0, 1, 0], atol=1e-12)  # moment about y
-    assert diagnostics(g)["force_closure"] is False
+    assert diagnostics(g).force_closure is False
 
 
 def test_soft_antipodal_is_force_closure():
     g = antipodal("soft")
     assert g.rank == 6
     diag = diagnostics(g)
-    assert diag["force_closure"] is True and diag["closure_margin"] > 0
+    assert diag.force_closure is True and diag.closure_margin > 0
 
 
 def test_same_side_contacts_not_force_closure():
     contacts = [gf.Contact([x, 0, 0], [0, 0, 1], 0.5) for x in (-0.01, 0.0, 0.01)]
     diag = diagnostics(gf.Grasp(contacts))
-    assert diag["force_closure"] is False
+    assert diag.force_closure is False
 
 
 def test_grasp_keeps_what_was_given():

@@ -113,11 +113,11 @@ def test_grasp_indices_against_definitions(tripod):
     ind = grasp_indices(tripod, torque_scale=0.02)
     G = tripod.grasp.grasp_matrix() * np.r_[1, 1, 1, 50, 50, 50][:, None]
     sv = np.linalg.svd(G, compute_uv=False)
-    assert ind["min_singular_value"] == pytest.approx(sv[-1])
-    assert ind["isotropy"] == pytest.approx(sv[-1] / sv[0])
-    assert ind["ellipsoid_volume"] == pytest.approx(np.sqrt(np.linalg.det(G @ G.T)), rel=1e-9)
+    assert ind.min_singular_value == pytest.approx(sv[-1])
+    assert ind.isotropy == pytest.approx(sv[-1] / sv[0])
+    assert ind.ellipsoid_volume == pytest.approx(np.sqrt(np.linalg.det(G @ G.T)), rel=1e-9)
     tip = grasp_indices(gf.scenarios.paper_grasp("tip"))
-    assert tip["min_singular_value"] == 0.0 and tip["ellipsoid_volume"] == 0.0
+    assert tip.min_singular_value == 0.0 and tip.ellipsoid_volume == 0.0
 
 
 def test_task_margin_box(tripod):

@@ -6,9 +6,15 @@ A plain list of re-exports (the modules hold the code and the math).
 
 from __future__ import annotations
 
-from .capacity import Capacity, CapacitySolver, capacity, capacity_sensitivity
+from .capacity import (
+    Capacity,
+    CapacitySensitivity,
+    CapacitySolver,
+    capacity,
+    capacity_sensitivity,
+)
 from .capacity_map import CapacityMap, capacity_map, plot_capacity_map, sphere
-from .closure import diagnostics, force_closure_margin
+from .closure import Diagnostics, diagnostics, force_closure_margin
 from .compliance import (
     Compliance,
     compliance,
@@ -16,18 +22,22 @@ from .compliance import (
     controllable_internal_forces,
     grasp_stiffness,
 )
-from .gradients import Gradients, gradients
-from .indices import TaskMargin, box_vertices, grasp_indices, task_margin
+from .gradients import ActiveSet, Gradients, gradients
+from .indices import GraspIndices, TaskMargin, box_vertices, grasp_indices, task_margin
 from .quality import Epsilon, epsilon
 from .wrench_space import WrenchSpace, default_torque_scale
 
 __all__ = [
+    "ActiveSet",
     "Capacity",
     "CapacityMap",
+    "CapacitySensitivity",
     "CapacitySolver",
     "Compliance",
+    "Diagnostics",
     "Epsilon",
     "Gradients",
+    "GraspIndices",
     "TaskMargin",
     "WrenchSpace",
     "box_vertices",

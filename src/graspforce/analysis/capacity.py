@@ -30,7 +30,7 @@ equilibrium's zero cone, as in every conic solve (:mod:`graspforce.core.conic_fo
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -45,6 +45,7 @@ from ._conic import constraint_rows, map_status, new_solver, status_name
 
 __all__ = [
     "Capacity",
+    "CapacitySensitivity",
     "CapacitySolver",
     "as_problem_and_base",
     "capacity",
@@ -58,7 +59,7 @@ _SLACK_TOL = 1e-6
 _DUAL_TOL = 1e-6
 
 
-@dataclass
+@dataclass(frozen=True)
 class Capacity:
     """The capacity along one direction (see module docstring).
 
@@ -279,11 +280,11 @@ class CapacitySolver:
         # direction length (for the envelope-theorem sensitivities below)
         out.info["equilibrium_dual"] = self._Ur @ z[: self._r] / norm
         out.info["cone_dual"] = z[self._r + self._n_ineq + 1 :] / norm  # stacked like lambda
-        self._limits(out, self._sigma * np.array(res.s), z)
-        return out
+        return replace(out, **self._limits(out, self._sigma * np.array(res.s), z))
 
-    def _limits(self, out: Capacity, s: np.ndarray, z: np.ndarray) -> None:
-        """Fill sliding / released / saturated / binding_torques from slacks and duals."""
+    def _limits(self, out: Capacity, s: np.ndarray, z: np.ndarray) -> dict[str, tuple]:
+        """sliding / released / saturated / binding_torques / binding_actuators of ``out``
+        from the slacks and duals (the fields to replace)."""
         p, rows, lam = self.problem, self._rows, out.lam
         assert lam is not None
         shift = self._r - 6  # our rows start r (not 6) rows in; the t >= 0 row is after ineq
@@ -313,12 +314,10 @@ class CapacitySolver:
             return idx[hit].tolist()
 
         up, lo = binding("torque_upper"), binding("torque_lower")
-        out.binding_torques = tuple(sorted([(j, "upper") for j in up] + [(j, "lower") for j in lo]))
+        torques = tuple(sorted([(j, "upper") for j in up] + [(j, "lower") for j in lo]))
         up, lo = binding("actuator_upper"), binding("actuator_lower")
-        out.binding_actuators = tuple(
-            sorted([(j, "upper") for j in up] + [(j, "lower") for j in lo])
-        )
-        out.saturated = tuple(binding("max_normal"))
+        actuators = tuple(sorted([(j, "upper") for j in up] + [(j, "lower") for j in lo]))
+        saturated = tuple(binding("max_normal"))
         floor = set(binding("min_normal"))
         margins = p.cone_margins(lam)
         fn = lam[p.normal_index]
@@ -330,7 +329,13 @@ class CapacitySolver:
                 released.append(i)
             elif on_cone:
                 sliding.append(i)
-        out.sliding, out.released = tuple(sliding), tuple(released)
+        return {
+            "binding_torques": torques,
+            "binding_actuators": actuators,
+            "saturated": saturated,
+            "sliding": tuple(sliding),
+            "released": tuple(released),
+        }
 
 
 def _n_equality_rows(rows: Any) -> int:
@@ -342,12 +347,32 @@ def _n_equality_rows(rows: Any) -> int:
     return sl.stop - sl.start
 
 
-def capacity_sensitivity(cap: Capacity) -> dict[str, np.ndarray]:
-    """d scale / d theta at the limit, by the envelope theorem on the capacity program:
-    ``positions`` (n_c, 3) [1/m per unit direction], ``normals`` (n_c, 2) (frame tilts
-    as in :mod:`.gradients`) and ``mu`` (n_c,) (the given mu; planning mu = mu / eta), the
-    Jacobian held fixed.  The friction rows are -D lambda + s = 0 with D = (mu, 1, 1) (HF)
-    or (1, 1/mu, 1/mu, 1/mu_t) (SF), so d t*/d mu = -z_i^T (dA/d mu) lambda* likewise.
+@dataclass(frozen=True)
+class CapacitySensitivity:
+    """d t* / d theta of a capacity t* (:func:`capacity_sensitivity`), the Jacobian fixed.
+
+    Attributes
+    ----------
+    positions : (n_c, 3) float
+        d t* / d contact position [1/m per unit of the direction's scale].
+    normals : (n_c, 2) float
+        d t* / d tilt of each contact normal about its frame's two tangents [per rad]
+        (as in :mod:`graspforce.analysis.gradients`).
+    mu : (n_c,) float
+        d t* / d mu for the given friction coefficient (planning mu = mu / eta).
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    mu: np.ndarray
+
+
+def capacity_sensitivity(cap: Capacity) -> CapacitySensitivity:
+    """d scale / d theta at the limit, by the envelope theorem on the capacity program
+    (:class:`CapacitySensitivity`: ``positions`` (n_c, 3), ``normals`` (n_c, 2), ``mu``
+    (n_c,)), the Jacobian held fixed.  The friction rows are -D lambda + s = 0 with
+    D = (mu, 1, 1) (HF) or (1, 1/mu, 1/mu, 1/mu_t) (SF), so d t*/d mu = -z_i^T (dA/d mu)
+    lambda* likewise.
 
     With Clarabel's duals z of the equilibrium rows, d(-t*)/d theta = z^T (dG/d theta)
     lambda*, so d t*/d theta = -y^T (dG/d theta) lambda* (y = z in the original rows).  A
@@ -375,7 +400,7 @@ def capacity_sensitivity(cap: Capacity) -> dict[str, np.ndarray]:
             dmu[i] = zc[o] * lam[o] / eta
         else:  # A entries -1/mu_p on l_t, l_o: dA/dmu = 1/(mu_p^2 eta)
             dmu[i] = -(zc[o + 1] * lam[o + 1] + zc[o + 2] * lam[o + 2]) / (p.mu[i] ** 2 * eta)
-    return {"positions": pos, "normals": tilt, "mu": dmu}
+    return CapacitySensitivity(positions=pos, normals=tilt, mu=dmu)
 
 
 def capacity(problem_or_scenario: object, direction: object, base: object = None) -> Capacity:

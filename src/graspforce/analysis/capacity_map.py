@@ -35,7 +35,7 @@ def sphere(count: int) -> np.ndarray:
     return fibonacci_sphere(int(count))
 
 
-@dataclass
+@dataclass(frozen=True)
 class CapacityMap:
     """Per direction: ``force`` (k,) [N] and ``moment`` (k,) [N m] capacities for (k, 3)
     directions (``moment`` None for (k, 6) wrench directions, where ``force`` holds the

@@ -17,6 +17,8 @@ force closure.  (It lives in the analysis layer because it solves a conic progra
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import clarabel
 import numpy as np
 from scipy import sparse
@@ -25,7 +27,7 @@ from ..core.conic_form import ConicForm, map_status, settings
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 
-__all__ = ["diagnostics", "force_closure_margin"]
+__all__ = ["Diagnostics", "diagnostics", "force_closure_margin"]
 
 
 def force_closure_margin(grasp: Grasp) -> float:
@@ -61,17 +63,39 @@ def force_closure_margin(grasp: Grasp) -> float:
     return float(result.x[m])
 
 
-def diagnostics(grasp: Grasp) -> dict[str, object]:
-    """Rank, null-space dimension and force closure of a grasp.
+@dataclass(frozen=True)
+class Diagnostics:
+    """Rank, internal forces and force closure of a grasp (:func:`diagnostics`).
 
-    Keys: n_contacts, rank, internal_dimension (dim null(G)), force_closure (bool),
-    closure_margin (:func:`force_closure_margin`).
+    Attributes
+    ----------
+    n_contacts : int
+        Number of contacts n_c.
+    rank : int
+        rank(G) (6 when the contacts can resist every load direction).
+    internal_dimension : int
+        dim null(G) = m - rank(G), the number of independent internal (squeezing) forces.
+    force_closure : bool
+        rank 6 and ``closure_margin`` > 1e-9: some internal force lies strictly inside
+        every cone.
+    closure_margin : float
+        :func:`force_closure_margin` [N per unit mean normal force] (-inf when none).
     """
+
+    n_contacts: int
+    rank: int
+    internal_dimension: int
+    force_closure: bool
+    closure_margin: float
+
+
+def diagnostics(grasp: Grasp) -> Diagnostics:
+    """Rank, null-space dimension and force closure of a grasp (:class:`Diagnostics`)."""
     margin = force_closure_margin(grasp)
-    return {
-        "n_contacts": grasp.n_contacts,
-        "rank": grasp.rank,
-        "internal_dimension": int(grasp.grasp_matrix().shape[1] - grasp.rank),
-        "force_closure": bool(grasp.rank == 6 and margin > 1e-9),
-        "closure_margin": margin,
-    }
+    return Diagnostics(
+        n_contacts=grasp.n_contacts,
+        rank=int(grasp.rank),
+        internal_dimension=int(grasp.grasp_matrix().shape[1] - grasp.rank),
+        force_closure=bool(grasp.rank == 6 and margin > 1e-9),
+        closure_margin=float(margin),
+    )

@@ -84,7 +84,7 @@ def _matrix(name: str, value: object, n: int, diagonal_name: str) -> np.ndarray:
     return np.diag(_per(diagonal_name, value, n))
 
 
-@dataclass
+@dataclass(frozen=True)
 class Compliance:
     """K_c (m, m), K_G (6, 6), P (m, k), ``controllable`` (m, r) orthonormal basis of
     range(P), ``internal`` (m, m - rank G) orthonormal basis of null(G)."""

@@ -49,22 +49,62 @@ from ..core.problem import ForceProblem
 from ..core.solution import Solution
 from ..errors import InputError
 
-__all__ = ["Gradients", "gradients"]
+__all__ = ["ActiveSet", "Gradients", "gradients"]
 
 WRT = ("wrench", "positions", "normals", "mu")
 
 
-@dataclass
+@dataclass(frozen=True)
+class ActiveSet:
+    """The constraints active at the optimum the derivatives hold at (0-based indices).
+
+    Attributes
+    ----------
+    sliding : tuple of int
+        Contacts on their cone's boundary (about to slide).
+    released : tuple of int
+        Contacts at the cone's apex (zero force, or at f_min).
+    linear : tuple of (str, int)
+        Active linear rows as (kind, index), e.g. ("torque_upper", 2).
+    """
+
+    sliding: tuple[int, ...] = ()
+    released: tuple[int, ...] = ()
+    linear: tuple[tuple[str, int], ...] = ()
+
+
+@dataclass(frozen=True)
 class Gradients:
-    """d lambda* / d theta per parameter group (module docstring); index by name."""
+    """d lambda* / d theta per parameter group (module docstring); ``result[name]`` is
+    ``result.derivatives[name]``.
+
+    Attributes
+    ----------
+    solution : Solution
+        The ``socp`` optimum the derivatives are taken at.
+    derivatives : dict of str to ndarray
+        d lambda* / d theta for each requested group ("wrench" (m, 6), "positions"
+        (m, n_c, 3), "normals" (m, n_c, 2), "mu" (m, n_c)); NaN where the two one-sided
+        derivatives differ.
+    objective : dict of str to ndarray
+        d ||W lambda*||^2 / d theta per group (the shapes above without the m axis).
+    differentiable : bool
+        False when a constraint is weakly active (see ``degenerate``).
+    degenerate : tuple of str
+        The weakly active constraints (empty when differentiable).
+    one_sided : dict of str to (ndarray, ndarray)
+        (right, left) derivatives per group where not differentiable.
+    active : ActiveSet
+        The active constraints.
+    """
 
     solution: Solution
     derivatives: dict[str, np.ndarray]
     objective: dict[str, np.ndarray]
     differentiable: bool
-    degenerate: list[str] = field(default_factory=list)
+    degenerate: tuple[str, ...] = ()
     one_sided: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
-    active: dict[str, list] = field(default_factory=dict)
+    active: ActiveSet = field(default_factory=ActiveSet)
 
     def __getitem__(self, name: str) -> np.ndarray:
         if name not in self.derivatives:
@@ -355,7 +395,7 @@ def gradients(
             D = _solve(K, Rn)[:m]
             deriv[name] = _shape(name, D, problem)
             obj[name] = _shape(name, grad_f @ D, problem)
-        return Gradients(sol, deriv, obj, True, [], {}, _summary(act))
+        return Gradients(sol, deriv, obj, True, (), {}, _summary(act))
     for name in R:
         right, left = _one_sided(act, wrt_name=name)
         common = np.where(
@@ -366,15 +406,15 @@ def gradients(
         deriv[name] = _shape(name, common, problem)
         obj[name] = _shape(name, grad_f @ common, problem)
         sides[name] = (_shape(name, right, problem), _shape(name, left, problem))
-    return Gradients(sol, deriv, obj, False, act.names(), sides, _summary(act))
+    return Gradients(sol, deriv, obj, False, tuple(act.names()), sides, _summary(act))
 
 
-def _summary(act: _Active) -> dict[str, list]:
-    return {
-        "sliding": list(act.sliding),
-        "released": list(act.apex),
-        "linear": [(k, i) for (k, i, _) in act.lin],
-    }
+def _summary(act: _Active) -> ActiveSet:
+    return ActiveSet(
+        sliding=tuple(int(i) for i in act.sliding),
+        released=tuple(int(i) for i in act.apex),
+        linear=tuple((k, int(i)) for (k, i, _) in act.lin),
+    )
 
 
 def _one_sided(act: _Active, wrt_name: str) -> tuple[np.ndarray, np.ndarray]:

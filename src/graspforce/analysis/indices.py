@@ -33,12 +33,35 @@ from .capacity import Capacity, CapacitySolver
 from .quality import _grasp
 from .wrench_space import default_torque_scale
 
-__all__ = ["TaskMargin", "box_vertices", "grasp_indices", "task_margin"]
+__all__ = ["GraspIndices", "TaskMargin", "box_vertices", "grasp_indices", "task_margin"]
 
 
-def grasp_indices(grasp: object, torque_scale: float | None = None) -> dict[str, float]:
-    """{"min_singular_value", "isotropy", "ellipsoid_volume", "torque_scale"} (see module
-    docstring); ``grasp``: a Grasp (or a problem / scenario built from one)."""
+@dataclass(frozen=True)
+class GraspIndices:
+    """The grasp-matrix indices of :func:`grasp_indices` (module docstring for the maths).
+
+    Attributes
+    ----------
+    min_singular_value : float
+        Q_MSV = sigma_6 of the scaled grasp matrix [N per unit force] (0 when rank G < 6).
+    isotropy : float
+        Q_GII = sigma_6 / sigma_1, in [0, 1] (1: isotropic).
+    ellipsoid_volume : float
+        Q_VEW = sigma_1 ... sigma_6, the wrench ellipsoid's volume up to pi^3 / 6.
+    torque_scale : float
+        The length s [m] moments were divided by.
+    """
+
+    min_singular_value: float
+    isotropy: float
+    ellipsoid_volume: float
+    torque_scale: float
+
+
+def grasp_indices(grasp: object, torque_scale: float | None = None) -> GraspIndices:
+    """The indices Q_MSV, Q_GII, Q_VEW of the scaled grasp matrix (:class:`GraspIndices`);
+    ``grasp``: a Grasp (or a problem / scenario built from one); ``torque_scale`` s [m]
+    (default :func:`graspforce.analysis.default_torque_scale`)."""
     g = _grasp(grasp)
     s = default_torque_scale(g) if torque_scale is None else float(torque_scale)
     if not np.isfinite(s) or s <= 0:
@@ -46,12 +69,12 @@ def grasp_indices(grasp: object, torque_scale: float | None = None) -> dict[str,
     G = g._grasp_matrix * np.array([1, 1, 1, 1 / s, 1 / s, 1 / s])[:, None]
     sv = np.linalg.svd(G, compute_uv=False)
     sv = np.where(sv > 1e-12 * sv[0], sv, 0.0)
-    return {
-        "min_singular_value": float(sv[5]),
-        "isotropy": float(sv[5] / sv[0]),
-        "ellipsoid_volume": float(np.prod(sv[:6])),
-        "torque_scale": s,
-    }
+    return GraspIndices(
+        min_singular_value=float(sv[5]),
+        isotropy=float(sv[5] / sv[0]),
+        ellipsoid_volume=float(np.prod(sv[:6])),
+        torque_scale=s,
+    )
 
 
 def box_vertices(half_widths: object) -> np.ndarray:
@@ -64,7 +87,7 @@ def box_vertices(half_widths: object) -> np.ndarray:
     return np.unique(corners, axis=0)
 
 
-@dataclass
+@dataclass(frozen=True)
 class TaskMargin:
     """``scale`` s* (inf when every vertex is unbounded; NaN when the base is infeasible),
     ``weakest``: index of the vertex that limits it, ``results``: capacity per vertex."""

@@ -34,7 +34,7 @@ from .wrench_space import WrenchSpace
 __all__ = ["Epsilon", "epsilon"]
 
 
-@dataclass
+@dataclass(frozen=True)
 class Epsilon:
     """Ferrari-Canny epsilon: ``lower`` <= epsilon <= ``upper`` (certified), ``value`` the
     midpoint, ``gap`` = upper - lower; ``direction`` (6,) the unit scaled wrench direction

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -59,8 +60,8 @@ def analyse(target, rtol: float) -> dict[str, Any]:
     out: dict[str, Any] = {"name": target.name, "base_load": [float(v) for v in target.wrench]}
     if p.grasp is not None:
         d = diagnostics(p.grasp)
-        out["rank"] = int(d["rank"])
-        out["force_closure"] = bool(d["force_closure"])
+        out["rank"] = d.rank
+        out["force_closure"] = d.force_closure
         e = epsilon(p.grasp, "L1", rtol=rtol)
         out["epsilon_L1"] = {
             "lower": e.lower,
@@ -68,7 +69,7 @@ def analyse(target, rtol: float) -> dict[str, Any]:
             "value": e.value,
             "torque_scale_m": e.torque_scale,
         }
-        out["indices"] = grasp_indices(p.grasp)
+        out["indices"] = dataclasses.asdict(grasp_indices(p.grasp))
     cmap = capacity_map(p, scenarios.directions(), base=target.wrench)
     out["capacity"] = [
         {
