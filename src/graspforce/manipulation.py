@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
@@ -75,11 +76,11 @@ def _check_samples(times: object, positions: object, rotations: object):
 
 def loads(
     mass: float,
-    inertia: object,
-    times: object,
-    positions: object,
+    inertia: ArrayLike,
+    times: ArrayLike,
+    positions: ArrayLike,
     rotations: Rotation,
-    gravity: object = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
     frame: str = "body",
 ) -> np.ndarray:
     """(n, 6) external load on the object at each sample (see the module docstring).
@@ -201,7 +202,7 @@ def _all_held(solver: Any, problem: Any, wrenches: np.ndarray) -> bool:
 def plan(
     scenario: Any,
     trajectory: Trajectory,
-    gravity: object = (0.0, 0.0, -9.81),
+    gravity: ArrayLike = (0.0, 0.0, -9.81),
     max_speedup: float = 100.0,
 ) -> Plan:
     """Track optimal forces along ``trajectory``: ``rotations`` the palm frame's orientation

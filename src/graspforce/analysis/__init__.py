@@ -6,6 +6,7 @@ A plain list of re-exports (the modules hold the code and the math).
 
 from __future__ import annotations
 
+from ._types import HasProblem, ProblemSource
 from .capacity import (
     Capacity,
     CapacitySensitivity,
@@ -38,6 +39,8 @@ __all__ = [
     "Epsilon",
     "Gradients",
     "GraspIndices",
+    "HasProblem",
+    "ProblemSource",
     "TaskMargin",
     "WrenchSpace",
     "box_vertices",

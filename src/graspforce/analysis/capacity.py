@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import sparse
 
 from ..core.checks import check_vector, unit_vector
@@ -42,6 +43,7 @@ from ..core.problem import ForceProblem
 from ..core.solution import Solution
 from ..errors import InputError
 from ._conic import constraint_rows, map_status, new_solver, status_name
+from ._types import ProblemSource
 
 __all__ = [
     "Capacity",
@@ -100,7 +102,7 @@ class Capacity:
         return Solution(self.problem, self.load, lam, "optimal", "capacity", float(lam @ lam))
 
 
-def load_direction(direction: object) -> np.ndarray:
+def load_direction(direction: ArrayLike) -> np.ndarray:
     """A 6-vector wrench direction, or a 3-vector force padded with a zero moment."""
     d = np.asarray(direction, dtype=float) if np.ndim(direction) else None
     if d is None or d.shape not in ((3,), (6,)):
@@ -117,7 +119,7 @@ def load_direction(direction: object) -> np.ndarray:
 
 
 def as_problem_and_base(
-    problem_or_scenario: object, base: object = None
+    problem_or_scenario: ProblemSource, base: ArrayLike | None = None
 ) -> tuple[ForceProblem, np.ndarray]:
     """(problem, base load): a scenario's weight by default, zero for a problem or grasp."""
     obj = problem_or_scenario
@@ -141,7 +143,9 @@ class CapacitySolver:
     """Capacity along many directions for one (problem, base): built once, updated per
     direction (Clarabel data update of the t column)."""
 
-    def __init__(self, problem_or_scenario: object, base: object = None, **options: Any):
+    def __init__(
+        self, problem_or_scenario: ProblemSource, base: ArrayLike | None = None, **options: Any
+    ):
         p, g0 = as_problem_and_base(problem_or_scenario, base)
         self.problem, self.base = p, g0
         self._base_ok, self._base_reason = self._base_feasible()
@@ -202,7 +206,7 @@ class CapacitySolver:
             return True, ""
         return False, str(sol.info.get("reason", f"the base load is {sol.status}"))
 
-    def solve(self, direction: object) -> Capacity:
+    def solve(self, direction: ArrayLike) -> Capacity:
         """Capacity along one direction (6-vector wrench or 3-vector force)."""
         p, g0 = self.problem, self.base
         d = load_direction(direction)
@@ -403,7 +407,9 @@ def capacity_sensitivity(cap: Capacity) -> CapacitySensitivity:
     return CapacitySensitivity(positions=pos, normals=tilt, mu=dmu)
 
 
-def capacity(problem_or_scenario: object, direction: object, base: object = None) -> Capacity:
+def capacity(
+    problem_or_scenario: ProblemSource, direction: ArrayLike, base: ArrayLike | None = None
+) -> Capacity:
     """The largest t >= 0 with base + t * direction held (see module docstring).
 
     ``problem_or_scenario``: a :class:`ForceProblem`, a :class:`Grasp` or a scenario

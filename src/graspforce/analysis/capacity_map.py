@@ -15,10 +15,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_matrix
 from ..core.contact import fibonacci_sphere
 from ..errors import InputError
+from ._types import ProblemSource
 from .capacity import Capacity, CapacitySolver
 
 __all__ = ["CapacityMap", "capacity_map", "plot_capacity_map", "sphere"]
@@ -51,7 +53,7 @@ class CapacityMap:
 
 
 def capacity_map(
-    problem_or_scenario: object, directions: object, base: object = None
+    problem_or_scenario: ProblemSource, directions: ArrayLike, base: ArrayLike | None = None
 ) -> CapacityMap:
     """Capacities along every direction (see module docstring)."""
     D = check_matrix("directions", directions, (None, None))

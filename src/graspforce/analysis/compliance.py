@@ -37,6 +37,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_matrix
 from ..core.problem import ForceProblem
@@ -51,7 +52,7 @@ __all__ = [
 ]
 
 
-def _per(name: str, value: object, n: int) -> np.ndarray:
+def _per(name: str, value: ArrayLike, n: int) -> np.ndarray:
     arr = np.full(n, float(value)) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
     if arr.shape != (n,) or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise InputError(f"{name} must be a finite number > 0 or one per item ({n}), got {value!r}")
@@ -59,7 +60,10 @@ def _per(name: str, value: object, n: int) -> np.ndarray:
 
 
 def contact_stiffness(
-    problem: ForceProblem, k_n: object, k_t: object = None, k_m: object = None
+    problem: ForceProblem,
+    k_n: ArrayLike,
+    k_t: ArrayLike | None = None,
+    k_m: ArrayLike | None = None,
 ) -> np.ndarray:
     """K_s (m, m), diagonal: (k_n, k_t, k_t[, k_m]) per contact [N/m, N/m, N m/rad];
     k_t defaults to k_n, k_m (soft contacts) to k_t * mu_t^2 (a stiffness of the torsional
@@ -75,7 +79,7 @@ def contact_stiffness(
     return np.diag(d)
 
 
-def _matrix(name: str, value: object, n: int, diagonal_name: str) -> np.ndarray:
+def _matrix(name: str, value: ArrayLike, n: int, diagonal_name: str) -> np.ndarray:
     if np.ndim(value) == 2:
         M = check_matrix(name, value, (n, n))
         if not np.allclose(M, M.T) or np.linalg.eigvalsh(0.5 * (M + M.T)).min() <= 0:
@@ -96,7 +100,7 @@ class Compliance:
     internal: np.ndarray
 
 
-def compliance(problem: ForceProblem, contact: object, joint: object) -> Compliance:
+def compliance(problem: ForceProblem, contact: ArrayLike, joint: ArrayLike) -> Compliance:
     """The model of the module docstring.  ``contact``: K_s (m, m) or a k_n scalar / per
     contact (then k_t = k_n); ``joint``: K_q (k, k) or k_q scalar / per joint [N m/rad]."""
     p = problem
@@ -145,13 +149,13 @@ def _range(P: np.ndarray) -> np.ndarray:
     return u[:, :r].copy()
 
 
-def grasp_stiffness(problem: ForceProblem, contact: object, joint: object) -> np.ndarray:
+def grasp_stiffness(problem: ForceProblem, contact: ArrayLike, joint: ArrayLike) -> np.ndarray:
     """K_G = G K_c G^T (6, 6) (module docstring)."""
     return compliance(problem, contact, joint).grasp
 
 
 def controllable_internal_forces(
-    problem: ForceProblem, contact: object, joint: object
+    problem: ForceProblem, contact: ArrayLike, joint: ArrayLike
 ) -> np.ndarray:
     """Orthonormal basis (m, r) of the internal forces the joints can control, range(P)."""
     return compliance(problem, contact, joint).controllable

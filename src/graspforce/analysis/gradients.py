@@ -43,6 +43,7 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.grasp import skew
 from ..core.problem import ForceProblem
@@ -357,7 +358,7 @@ def _shape(name: str, D: np.ndarray, p: ForceProblem) -> np.ndarray:
 
 def gradients(
     problem: ForceProblem,
-    wrench: object,
+    wrench: ArrayLike,
     wrt: tuple[str, ...] | list[str] = WRT,
     solution: Solution | None = None,
     tol: float = 1e-4,

@@ -26,9 +26,11 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_matrix, check_vector
 from ..errors import InputError
+from ._types import ProblemSource
 from .capacity import Capacity, CapacitySolver
 from .quality import _grasp
 from .wrench_space import default_torque_scale
@@ -58,7 +60,7 @@ class GraspIndices:
     torque_scale: float
 
 
-def grasp_indices(grasp: object, torque_scale: float | None = None) -> GraspIndices:
+def grasp_indices(grasp: ProblemSource, torque_scale: float | None = None) -> GraspIndices:
     """The indices Q_MSV, Q_GII, Q_VEW of the scaled grasp matrix (:class:`GraspIndices`);
     ``grasp``: a Grasp (or a problem / scenario built from one); ``torque_scale`` s [m]
     (default :func:`graspforce.analysis.default_torque_scale`)."""
@@ -77,7 +79,7 @@ def grasp_indices(grasp: object, torque_scale: float | None = None) -> GraspIndi
     )
 
 
-def box_vertices(half_widths: object) -> np.ndarray:
+def box_vertices(half_widths: ArrayLike) -> np.ndarray:
     """The 64 corners (64, 6) of the box |f_k| <= a_k, |m_k| <= b_k, half_widths (6,)
     [N, N m] (a zero half-width collapses that axis)."""
     a = check_vector("half_widths [N, N m]", half_widths, 6)
@@ -98,7 +100,9 @@ class TaskMargin:
     results: list[Capacity]
 
 
-def task_margin(problem_or_scenario: object, task: object, base: object = None) -> TaskMargin:
+def task_margin(
+    problem_or_scenario: ProblemSource, task: ArrayLike, base: ArrayLike | None = None
+) -> TaskMargin:
     """Largest scale of a task wrench set the grasp holds (see module docstring).
 
     ``task``: (k, 6) task wrenches (their convex hull is the set), or (6,) box half-widths.

@@ -29,6 +29,7 @@ from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 from ..errors import InputError
 from ._bnb import minimise_support
+from ._types import ProblemSource
 from .wrench_space import WrenchSpace
 
 __all__ = ["Epsilon", "epsilon"]
@@ -59,7 +60,7 @@ class Epsilon:
         return self.upper - self.lower
 
 
-def _grasp(obj: object) -> Grasp:
+def _grasp(obj: ProblemSource) -> Grasp:
     if isinstance(obj, Grasp):
         return obj
     if isinstance(obj, ForceProblem) and obj.grasp is not None:
@@ -110,7 +111,7 @@ def _closed_zero(ws: WrenchSpace, grasp: Grasp, norm: str, edges: int | None) ->
 
 
 def epsilon(
-    grasp: object,
+    grasp: ProblemSource,
     norm: str = "L1",
     torque_scale: float | None = None,
     edges: int | None = None,

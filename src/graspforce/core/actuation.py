@@ -27,6 +27,7 @@ actuators, antagonistic tendons) would leave u undetermined and are refused.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import DimensionError, InputError
 from .checks import check_matrix, check_vector
@@ -49,11 +50,11 @@ class Actuation:
 
     def __init__(
         self,
-        matrix: object,
-        lower: object,
-        upper: object,
-        couplings: object = None,
-        offset: object = None,
+        matrix: ArrayLike,
+        lower: ArrayLike,
+        upper: ArrayLike,
+        couplings: ArrayLike | None = None,
+        offset: ArrayLike | None = None,
     ):
         A = check_matrix("actuation matrix A", matrix, (None, None))
         k, p = A.shape
@@ -83,7 +84,7 @@ class Actuation:
             arr.setflags(write=False)
 
     @classmethod
-    def fully_actuated(cls, lower: object, upper: object) -> Actuation:
+    def fully_actuated(cls, lower: ArrayLike, upper: ArrayLike) -> Actuation:
         """One actuator per joint (A = I): the same rows as torque limits."""
         lo = np.atleast_1d(np.asarray(lower, dtype=float))
         return cls(np.eye(lo.size), lower, upper)

@@ -22,6 +22,7 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import DimensionError, InputError
 from .actuation import Actuation, LimitRows, limit_rows
@@ -179,13 +180,13 @@ class ForceProblem:
     def __init__(
         self,
         grasp: Grasp,
-        jacobian: object = None,
-        torque_lower: object = None,
-        torque_upper: object = None,
-        min_normal: object = 0.0,
+        jacobian: ArrayLike | None = None,
+        torque_lower: ArrayLike | None = None,
+        torque_upper: ArrayLike | None = None,
+        min_normal: ArrayLike = 0.0,
         friction_safety: float = 1.0,
         torsion_weight: float = 1.0,
-        max_normal: object = None,
+        max_normal: ArrayLike | None = None,
         actuation: Actuation | None = None,
     ):
         if not isinstance(grasp, Grasp):
@@ -211,17 +212,17 @@ class ForceProblem:
     @classmethod
     def from_matrices(
         cls,
-        grasp_matrix: object,
+        grasp_matrix: ArrayLike,
         models: str | Sequence[str],
-        mu: object,
-        torsion: object = None,
-        jacobian: object = None,
-        torque_lower: object = None,
-        torque_upper: object = None,
-        min_normal: object = 0.0,
+        mu: ArrayLike,
+        torsion: ArrayLike | None = None,
+        jacobian: ArrayLike | None = None,
+        torque_lower: ArrayLike | None = None,
+        torque_upper: ArrayLike | None = None,
+        min_normal: ArrayLike = 0.0,
         friction_safety: float = 1.0,
         torsion_weight: float = 1.0,
-        max_normal: object = None,
+        max_normal: ArrayLike | None = None,
         actuation: Actuation | None = None,
     ) -> ForceProblem:
         """Build a problem from a raw grasp matrix G (6, m) and per-contact cone parameters.
@@ -275,13 +276,13 @@ class ForceProblem:
         models: tuple[ContactModel, ...],
         mu: np.ndarray,
         torsion: np.ndarray,
-        jacobian: object,
-        torque_lower: object,
-        torque_upper: object,
-        min_normal: object,
+        jacobian: ArrayLike | None,
+        torque_lower: ArrayLike | None,
+        torque_upper: ArrayLike | None,
+        min_normal: ArrayLike,
         friction_safety: float,
         torsion_weight: float,
-        max_normal: object = None,
+        max_normal: ArrayLike | None = None,
         actuation: Actuation | None = None,
     ) -> None:
         nc = len(models)
@@ -430,7 +431,7 @@ class ForceProblem:
         """Per-contact views of a stacked lambda."""
         return [lam[self.offsets[i] : self.offsets[i + 1]] for i in range(self.n_contacts)]
 
-    def check_wrench(self, wrench: object) -> np.ndarray:
+    def check_wrench(self, wrench: ArrayLike) -> np.ndarray:
         """The load wrench g = [f; m] as a finite float (6,) vector [N, N m], |g|_inf <=
         :data:`MAX_LOAD` (beyond it squared forces overflow double precision)."""
         g = check_vector("wrench (g = [f; m], 6 numbers [N, N m])", wrench, 6)

@@ -392,7 +392,7 @@ class RealtimeSolver:
         (the next solve's warm start)."""
         return self._w.copy()
 
-    def warm_start(self, multipliers: object) -> None:
+    def warm_start(self, multipliers: ArrayLike) -> None:
         """Start the next solve from given dual multipliers (same layout as :attr:`multipliers`,
         e.g. a learned prediction); torque multipliers are clipped at 0.  Only the starting
         point changes: the answer is the same optimum, certified as always."""
@@ -449,7 +449,7 @@ class RealtimeSolver:
                 "up; build a new RealtimeSolver for the new problem"
             )
 
-    def _wrench(self, wrench: object) -> np.ndarray:
+    def _wrench(self, wrench: ArrayLike) -> np.ndarray:
         if isinstance(wrench, np.ndarray) and wrench.dtype == np.float64 and wrench.shape == (6,):
             g = wrench
         else:
@@ -497,7 +497,7 @@ class RealtimeSolver:
             code = STATUS_CODE[sol.status]
         return int(code)
 
-    def solve(self, wrench: object) -> Solution:
+    def solve(self, wrench: ArrayLike) -> Solution:
         """Optimal contact forces for one load g = [f; m] (6,) [N, N m] on the object."""
         self._check_unchanged()
         if wrench.__class__ is np.ndarray and wrench.dtype is _F8 and wrench.shape == _SHAPE6:

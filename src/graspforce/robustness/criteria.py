@@ -42,6 +42,7 @@ unresisted axis are recorded per sample.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import clarabel
@@ -74,7 +75,7 @@ CRITERIA = ("grip", "replan", "rerun", "reach")  # rerun, reach: see .readings
 RELEASED = 1e-6  # planned normal force below this fraction of the largest: released
 
 
-def check_criteria(criteria: object) -> tuple[str, ...]:
+def check_criteria(criteria: str | Sequence[str]) -> tuple[str, ...]:
     """A non-empty tuple of known criterion names."""
     if isinstance(criteria, str):
         criteria = (criteria,)

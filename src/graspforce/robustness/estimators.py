@@ -38,6 +38,7 @@ from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
 
@@ -115,14 +116,14 @@ def probability(failures: int, n: int, confidence: float = 0.95) -> Probability:
     return Probability(int(failures), int(n), failures / n, float(lo), float(hi), confidence)
 
 
-def _check_factors(factors: object) -> np.ndarray:
+def _check_factors(factors: ArrayLike) -> np.ndarray:
     s = np.asarray(factors, dtype=float).ravel()
     if s.size == 0:
         raise InputError("no samples: the factor array is empty")
     return s
 
 
-def failure_curve(factors: object, kappas: object, confidence: float = 0.95) -> pd.DataFrame:
+def failure_curve(factors: ArrayLike, kappas: ArrayLike, confidence: float = 0.95) -> pd.DataFrame:
     """p_f(kappa) = P(S > kappa) with Wilson intervals, one row per kappa.
 
     ``factors`` (n,) are the per-sample smallest sufficient factors S_k (inf: no factor
@@ -162,7 +163,7 @@ class FactorQuantile:
     confidence: float
 
 
-def factor_quantile(factors: object, target: float, confidence: float = 0.95) -> FactorQuantile:
+def factor_quantile(factors: ArrayLike, target: float, confidence: float = 0.95) -> FactorQuantile:
     """Smallest kappa with empirical P(S > kappa) <= target (see module docstring)."""
     s = _check_factors(factors)
     t = float(target)
@@ -202,7 +203,9 @@ class Sensitivities:
     se_alpha_sigma: np.ndarray
 
 
-def score_sensitivities(failed: object, x: object, mean: object, sd: object) -> Sensitivities:
+def score_sensitivities(
+    failed: ArrayLike, x: ArrayLike, mean: ArrayLike, sd: ArrayLike
+) -> Sensitivities:
     """Likelihood-ratio estimates of dp_f/dm_i, dp_f/ds_i and alpha_mu,i, alpha_sigma,i.
 
     ``failed`` (n,) booleans, ``x`` (n, d) the sampled variables, ``mean`` and ``sd`` (d,)
@@ -253,7 +256,7 @@ def batch_rng(seed: int, stream: int, batch: int) -> np.random.Generator:
 
 
 def first_stop(
-    failures: object, counts: object, rel_halfwidth: float, confidence: float = 0.95
+    failures: ArrayLike, counts: ArrayLike, rel_halfwidth: float, confidence: float = 0.95
 ) -> int | None:
     """Index of the first batch after which the stopping rule holds, or None.
 

@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
@@ -174,7 +175,7 @@ class GraspModel:
 
     @classmethod
     def from_problem(
-        cls, problem: ForceProblem, wrench: object, name: str = "grasp", shape: Any = None
+        cls, problem: ForceProblem, wrench: ArrayLike, name: str = "grasp", shape: Any = None
     ) -> GraspModel:
         """A model from a problem (e.g. a grasp file): tangent-plane surface unless ``shape``.
 
@@ -225,8 +226,8 @@ class Perturbation:
     mu_cv : coefficient of variation of each contact's friction (0 = friction known).
     """
 
-    sigma: object = DEFAULT_SIGMA
-    mean: object = 0.0
+    sigma: ArrayLike = DEFAULT_SIGMA
+    mean: ArrayLike = 0.0
     jacobian: str = "auto"
     mu_cv: float = 0.0
 

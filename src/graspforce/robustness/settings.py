@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_int
 from ..errors import InputError
@@ -32,7 +33,7 @@ from .perturb import DEFAULT_SIGMA, Perturbation
 __all__ = ["RobustnessSettings", "parse_method", "settings_from"]
 
 
-def _check_kappas(kappas: object) -> tuple[float, ...]:
+def _check_kappas(kappas: ArrayLike) -> tuple[float, ...]:
     try:
         k = tuple(float(v) for v in np.atleast_1d(np.asarray(kappas, dtype=float)))
     except (TypeError, ValueError) as e:
@@ -68,7 +69,7 @@ def parse_method(spec: str) -> tuple[str, dict[str, Any]]:
         raise InputError(f"segments must be an integer in {spec!r}") from e
 
 
-def _methods(method: object) -> tuple[str, ...]:
+def _methods(method: str | Sequence[str]) -> tuple[str, ...]:
     methods = (method,) if isinstance(method, str) else tuple(method)  # type: ignore[arg-type]
     if not methods:
         raise InputError("give at least one method")
@@ -82,7 +83,7 @@ class RobustnessSettings:
     """The options of one robustness run (module docstring); validated on construction."""
 
     method: str | Sequence[str] = "socp"
-    sigma: object = DEFAULT_SIGMA
+    sigma: ArrayLike = DEFAULT_SIGMA
     samples: int = 2000
     criteria: Sequence[str] = ("grip", "replan")
     kappas: Sequence[float] = (1.1, 1.25, 1.5)
@@ -91,7 +92,7 @@ class RobustnessSettings:
     scheduler: str | None = None
     rel_halfwidth: float | None = None
     max_samples: int = 200_000
-    mean: object = 0.0
+    mean: ArrayLike = 0.0
     jacobian: str = "auto"
     mu_cv: float = 0.0
     floor: float = 0.0

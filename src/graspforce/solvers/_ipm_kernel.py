@@ -151,9 +151,7 @@ def _cone_step(B, x0, normal, tptr, tidx, gamma, dg, shift, dshift, eps):
 
 
 @njit(cache=True)
-def newton_loop(
-    B, x0, normal, tptr, tidx, LN, lb, Q2, q2, gamma, t, phase1, z, eps, tol, max_iter
-):
+def newton_loop(B, x0, normal, tptr, tidx, LN, lb, Q2, q2, gamma, t, phase1, z, eps, tol, max_iter):
     """The primal-dual loop of solvers/_ipm.py from a strictly feasible (gamma, t), z > 0.
 
     Returns (gamma (n,), t, z, iterations, code): code indexes :data:`CODES`.

@@ -68,6 +68,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import minimize
 
 from ..core.problem import ForceProblem
@@ -94,7 +95,7 @@ def barrier_terms(s: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray, np.n
     return v, dv, d2v
 
 
-def _internal(problem: ForceProblem, basis: object) -> np.ndarray:
+def _internal(problem: ForceProblem, basis: ArrayLike | None) -> np.ndarray:
     """Orthonormal basis of span(E), E (m, r) checked to lie in null(G)."""
     m = problem.n_vars
     try:
@@ -136,7 +137,7 @@ class BarrierSolver(MethodSolver):
         f_max: float | None = None,
         k: float = 0.01,
         tol: float = 1e-7,
-        internal_basis: object = None,
+        internal_basis: ArrayLike | None = None,
     ) -> None:
         super().__init__(problem)
         if problem.limit_rows.n_equalities:
@@ -316,7 +317,7 @@ class BarrierSolver(MethodSolver):
         stat = float(np.abs(grad).max() / max(self._gscale, 1e-300))
         return np.asarray(res.x, dtype=float), float(V), stat, res
 
-    def solve(self, wrench: object) -> Solution:
+    def solve(self, wrench: ArrayLike) -> Solution:
         """As every method; the objective reported is the barrier cost V."""
         sol = super().solve(wrench)
         if sol.status == "numerical_error" and sol.info.get("stationarity", np.inf) <= self.tol:

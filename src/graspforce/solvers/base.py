@@ -23,6 +23,7 @@ import time
 from typing import Any, ClassVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate, Solution
@@ -83,7 +84,7 @@ class MethodSolver:
     def _solve(self, g: np.ndarray) -> RawResult:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def solve(self, wrench: object) -> Solution:
+    def solve(self, wrench: ArrayLike) -> Solution:
         """Solve for one load wrench g (6,) [N, N m] acting on the object."""
         p = self.problem
         g = p.check_wrench(wrench)

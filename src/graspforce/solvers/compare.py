@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.checks import check_int
 from ..core.grasp import Grasp
@@ -202,7 +203,7 @@ def _plan(methods: Sequence[str] | None, segments: Sequence[int]) -> list[tuple[
 
 def compare(
     problem: ForceProblem | Grasp,
-    wrench: object,
+    wrench: ArrayLike,
     methods: Sequence[str] | None = None,
     segments: Sequence[int] = (4, 10, 20),
     reference: str = "socp",

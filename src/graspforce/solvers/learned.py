@@ -31,6 +31,7 @@ import warnings
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate, Solution
@@ -50,7 +51,9 @@ def _sklearn_mlp() -> Any:
     return MLPRegressor
 
 
-def sample_loads(center: object, force: float, moment: float = 0.0, n: int = 1000, seed: int = 0):
+def sample_loads(
+    center: ArrayLike, force: float, moment: float = 0.0, n: int = 1000, seed: int = 0
+):
     """(n, 6) loads g = center + (f, m), f uniform in the ball |f| <= ``force`` [N] and m in
     the ball |m| <= ``moment`` [N m]: a training set around a nominal load (e.g. the weight).
     Some may be infeasible; :meth:`LearnedSolver.fit` drops those."""
@@ -126,7 +129,7 @@ class LearnedSolver:
                 ws.append(self.realtime.multipliers)
         return loads[keep], np.array(ws).reshape(len(keep), -1)
 
-    def fit(self, loads: object) -> LearnedSolver:
+    def fit(self, loads: ArrayLike) -> LearnedSolver:
         """Label ``loads`` (n, 6) [N, N m] with the exact optimum and train the network."""
         gs = np.array(loads, dtype=float)
         if gs.ndim != 2 or gs.shape[1] != 6 or not np.all(np.isfinite(gs)):
@@ -177,7 +180,7 @@ class LearnedSolver:
         out[:, self.realtime.rank :] = np.maximum(out[:, self.realtime.rank :], 0.0)
         return out
 
-    def predict(self, wrench: object) -> np.ndarray:
+    def predict(self, wrench: ArrayLike) -> np.ndarray:
         """Predicted multipliers w_hat (r + q,) for one load (6,)."""
         return self.predict_batch(self.problem.check_wrench(wrench)[None, :])[0]
 
@@ -186,7 +189,7 @@ class LearnedSolver:
         return self._layer.winv * self._layer.output(multipliers)
 
     # ------------------------------------------------------------------ solves
-    def solve(self, wrench: object, polish: bool = True) -> Solution:
+    def solve(self, wrench: ArrayLike, polish: bool = True) -> Solution:
         """Forces for one load g (6,) [N, N m]: predict, then polish/certify (see module doc)."""
         g = self.problem.check_wrench(wrench)
         start = time.perf_counter()

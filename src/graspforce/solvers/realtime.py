@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.problem import ForceProblem
 from ..core.solution import Solution
@@ -45,7 +46,7 @@ class RealtimeMethod(MethodSolver):
 
         self.realtime = RealtimeSolver(problem, **options)
 
-    def solve(self, wrench: object) -> Solution:
+    def solve(self, wrench: ArrayLike) -> Solution:
         """RealtimeSolver.solve, with the range test and the exact-constraint check every
         method's answer gets (:class:`MethodSolver`).  The certificate (kernel duals, or the
         Farkas ray when infeasible) is built on first access of ``sol.certificate``, as for

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
@@ -191,7 +192,7 @@ def get_solver(problem: ForceProblem | Grasp, method: str = "socp", **options: A
 
 
 def solve(
-    problem_or_grasp: ForceProblem | Grasp, wrench: object, method: str = "socp", **options: Any
+    problem_or_grasp: ForceProblem | Grasp, wrench: ArrayLike, method: str = "socp", **options: Any
 ) -> Solution:
     """Optimal contact forces for the load ``wrench`` g = [f; m] (6,) [N, N m] on the object.
 
