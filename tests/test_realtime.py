@@ -232,8 +232,9 @@ def test_smoothness_trades_optimality_for_continuity():
     smooth = track(problem, loads, smoothness=5.0)
     assert plain.found.all() and smooth.found.all()
     for k in range(T):
-        sol = gf.Solution(problem, loads[k], smooth.forces[k], "optimal", "realtime")
-        assert sol.check()
+        sol = smooth.solution(k)  # the step's forces, without a certificate: not the optimum
+        assert sol.check() and sol.certificate is None and sol.info["smoothness"] == 5.0
+        np.testing.assert_array_equal(sol.lam, smooth.forces[k])
     jump = lambda r: np.abs(np.diff(r.forces, axis=0)).sum()  # noqa: E731
     assert jump(smooth) < jump(plain)
     assert np.all(smooth.objective >= plain.objective - 1e-9 * np.maximum(1, plain.objective))

@@ -63,7 +63,7 @@ class BatchResult:
     fallback : (n,) bool
         True where the compiled fast path failed and ``socp`` answered.
     wrenches : (n, 6) float
-        The loads g = [f; m] [N, N m].
+        The loads g = (force, moment) [N, N m], one row per member.
     method : str
         The method that answered ("realtime" or the method passed to ``solve_many``).
     objective_kind : str
