@@ -22,6 +22,8 @@ from .compliance import (
     contact_stiffness,
     controllable_internal_forces,
     grasp_stiffness,
+    indeterminate_contacts,
+    indeterminate_forces,
 )
 from .gradients import ActiveSet, Gradients, gradients
 from .indices import GraspIndices, TaskMargin, box_vertices, grasp_indices, task_margin
@@ -57,6 +59,8 @@ __all__ = [
     "gradients",
     "grasp_indices",
     "grasp_stiffness",
+    "indeterminate_contacts",
+    "indeterminate_forces",
     "plot_capacity_map",
     "sphere",
     "task_margin",

@@ -23,7 +23,7 @@ from .safe_text import terminal_safe
 __all__ = ["main"]
 
 _COMMANDS = ("solve", "compare", "show", "study", "report", "robustness", "track")
-_COMMANDS += ("export", "verify")  # graspforce.mujoco
+_COMMANDS += ("export", "verify", "controls")  # graspforce.mujoco
 _COMMANDS += ("analyze",)  # graspforce.analysis
 _COMMANDS += ("warmup",)  # realtime kernel compile
 

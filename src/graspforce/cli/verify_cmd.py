@@ -21,7 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "verify",
         help="simulate a grasp's optimal forces in MuJoCo: held (exit 0) or slips (exit 1)",
         description="Solve the grasp, then simulate it in MuJoCo with the internal forces "
-        "scaled by --squeeze (1.05 = a 5 %% margin): the hand driven by tau = J^T lambda "
+        "scaled by --squeeze (1.05 = a 5 % margin): the hand driven by tau = J^T lambda "
         "(paper grasps, MJCF hands) or force pads along the normals (grasp files). Reports "
         "drift, rotation, per-contact forces and the hold factor (smallest squeeze that holds).",
     )
@@ -33,7 +33,18 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     p.add_argument("--method", default="socp", help=f"one of: {', '.join(methods())}")
     p.add_argument("--model", default="hard", help="contact model of a paper grasp")
-    p.add_argument("--squeeze", type=float, default=1.05, help="internal-force scale k")
+    p.add_argument(
+        "--squeeze", type=float, default=None, help="internal-force scale k (default 1.05; 1 own)"
+    )
+    p.add_argument(
+        "--mode",
+        choices=("own", "torques", "pads"),
+        default=None,
+        help="own: an MJCF scene's own model driven by its actuators (default for scenes); "
+        "torques: the hand driven by tau = J^T lambda; pads: force pads",
+    )
+    p.add_argument("--gravity", metavar="X,Y,Z", help="gravity of an MJCF scene [m/s^2]")
+    add_friction_safety(p)
     p.add_argument("--object", help="object body of an MJCF scene")
     p.add_argument("--keyframe", help="keyframe of an MJCF scene holding the posture")
     p.add_argument(
@@ -71,14 +82,34 @@ def _scene(args):
             raise InputError(f"no keyframe named {key!r}; the model has {names}")
         qpos = m.key_qpos[k]
     q = qpos[hand.qpos_adr] if args.posture is None else _posture(args.posture)
-    return grasp_at(hand, q, args.object, keyframe=key, name=Path(args.grasp).name)
+    gravity = (
+        None if getattr(args, "gravity", None) is None else _posture(args.gravity, "--gravity")
+    )
+    return grasp_at(hand, q, args.object, keyframe=key, gravity=gravity, name=Path(args.grasp).name)
 
 
-def _posture(text: str) -> np.ndarray:
+def add_friction_safety(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--friction-safety",
+        type=float,
+        default=None,
+        metavar="ETA",
+        help="plan with mu/ETA (ETA >= 1; default: the grasp's own, 1 for a scene): MuJoCo's "
+        "soft contacts creep at the cone's edge, so forces planned on it may slip",
+    )
+
+
+def with_friction_safety(problem, args):
+    """The problem planned with --friction-safety, when given (ForceProblem.with_options)."""
+    eta = getattr(args, "friction_safety", None)
+    return problem if eta is None else problem.with_options(friction_safety=eta)
+
+
+def _posture(text: str, flag: str = "--posture") -> np.ndarray:
     try:
         return np.array([float(v) for v in text.split(",")])
     except ValueError as e:
-        raise InputError(f"--posture must be comma-separated numbers, got {text!r}") from e
+        raise InputError(f"{flag} must be comma-separated numbers, got {text!r}") from e
 
 
 def _result_json(res, name, method):
@@ -106,7 +137,7 @@ def _result_json(res, name, method):
 
 
 def run(args: argparse.Namespace) -> int:
-    if not (np.isfinite(args.squeeze) and args.squeeze >= 0):
+    if args.squeeze is not None and not (np.isfinite(args.squeeze) and args.squeeze >= 0):
         raise InputError(f"--squeeze must be a finite number >= 0, got {args.squeeze}")
     if Path(args.grasp).suffix.lower() in (".xml", ".urdf", ".mjcf"):
         status(f"loading {args.grasp} and finding its contacts (MuJoCo)")
@@ -117,6 +148,7 @@ def run(args: argparse.Namespace) -> int:
         subject = target.scenario if target.scenario is not None else target.problem
         wrench, name = target.wrench, target.name
     problem = subject if not hasattr(subject, "problem") else subject.problem
+    problem = with_friction_safety(problem, args)
     solving(args.method)
     sol = solve(problem, wrench, method=args.method)
     if not sol.found:
@@ -126,13 +158,16 @@ def run(args: argparse.Namespace) -> int:
 
     settings = {} if args.duration is None else {"duration": args.duration}
     search = "" if args.no_hold_factor else ", then the hold-factor search (a few more runs)"
-    status(f"simulating the grasp in MuJoCo at squeeze {args.squeeze:g}{search}")
+    # --squeeze None: the mode's default (1 for the own model, 1.05 for the other checks)
+    at = "the default squeeze" if args.squeeze is None else f"squeeze {args.squeeze:g}"
+    status(f"simulating the grasp in MuJoCo at {at}{search}")
     res = verify(
         subject,
         sol,
         squeeze=args.squeeze,
         hold_factor=not args.no_hold_factor,
         pads=args.pads,
+        mode=args.mode,
         **settings,
     )
     if args.json:
@@ -140,4 +175,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"grasp: {name}   method: {args.method}")
         print(res.summary())
+        if not res.held and problem.friction_safety == 1.0:
+            print("  (planned on the friction cone's edge: try --friction-safety 1.2)")
     return 0 if res.held else 1
