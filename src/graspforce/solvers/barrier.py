@@ -59,7 +59,8 @@ stationarity holds, ||dV/dy||_inf <= tol sum_ij |v'(sigma_ij)| (the gradient can
 round-off relative to its terms), and the forces pass the exact-constraint check (a
 stationary point outside the feasible set means the load is probably infeasible: the
 barrier cannot prove it, so the status is then ``numerical_error`` with that reason).
-``Solution.objective`` is V.  Hard and soft contacts (soft: the extension above).
+``Solution.objective`` is V (``objective_kind`` "barrier").  Hard and soft contacts (soft:
+the extension above).
 """
 
 from __future__ import annotations
@@ -67,6 +68,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import minimize
 
 from ..core.problem import ForceProblem
@@ -93,7 +95,7 @@ def barrier_terms(s: np.ndarray, k: float) -> tuple[np.ndarray, np.ndarray, np.n
     return v, dv, d2v
 
 
-def _internal(problem: ForceProblem, basis: object) -> np.ndarray:
+def _internal(problem: ForceProblem, basis: ArrayLike | None) -> np.ndarray:
     """Orthonormal basis of span(E), E (m, r) checked to lie in null(G)."""
     m = problem.n_vars
     try:
@@ -135,7 +137,7 @@ class BarrierSolver(MethodSolver):
         f_max: float | None = None,
         k: float = 0.01,
         tol: float = 1e-7,
-        internal_basis: object = None,
+        internal_basis: ArrayLike | None = None,
     ) -> None:
         super().__init__(problem)
         if problem.limit_rows.n_equalities:
@@ -315,7 +317,7 @@ class BarrierSolver(MethodSolver):
         stat = float(np.abs(grad).max() / max(self._gscale, 1e-300))
         return np.asarray(res.x, dtype=float), float(V), stat, res
 
-    def solve(self, wrench: object) -> Solution:
+    def solve(self, wrench: ArrayLike) -> Solution:
         """As every method; the objective reported is the barrier cost V."""
         sol = super().solve(wrench)
         if sol.status == "numerical_error" and sol.info.get("stationarity", np.inf) <= self.tol:
@@ -325,4 +327,5 @@ class BarrierSolver(MethodSolver):
             )
         if "barrier_cost" in sol.info:
             sol.objective = sol.info["barrier_cost"]
+            sol.objective_kind = "barrier"
         return sol
