@@ -52,14 +52,14 @@ def grasps(n: int, nc: int, model: str, seed: int) -> list[gf.Grasp]:
 
 
 @numba.njit(cache=True)
-def _setup_only(n, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, sizes):
+def _setup_only(n, mi, mf, cd, kind, gflat, jflat, tlim, rflat, rb, tab, tols, sizes):
     """batch_setup._setup of every member (buffers filled, nothing solved)."""
     cf, wf = np.empty(sizes[0]), np.empty(sizes[1])
     wi, ci = np.empty(sizes[2], dtype=np.int64), np.empty(sizes[3], dtype=np.int64)
     scratch = np.empty(19 * sizes[4] + _SMALL)
     for i in range(n):
-        _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch,
-               sizes[4])  # fmt: skip
+        _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, rflat, rb, tab, tols, cf, ci, wf, wi,
+               scratch, sizes[4])  # fmt: skip
 
 
 def profile(gr: list[gf.Grasp], gs: np.ndarray) -> str:
@@ -69,7 +69,7 @@ def profile(gr: list[gf.Grasp], gs: np.ndarray) -> str:
     t0 = time.thread_time()
     pk = pack(gr)
     out.append(time.thread_time() - t0)
-    data = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab)
+    data = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.rflat, pk.rb, pk.tab)
     _setup_only(1, *data, tols, pk.sizes)  # compile (or load) first
     t0 = time.thread_time()
     _setup_only(n, *data, tols, pk.sizes)

@@ -1,7 +1,9 @@
-"""solve_many's compiled torque rows equal the ones RealtimeSolver takes from conic_form.
+"""solve_many's torque rows equal the ones RealtimeSolver takes from conic_form.
 
-The batch builds its ForceProblem members' torque rows in compiled code (speed); this test
-pins them, row by row, to realtime.solver._torque_rows(ConicForm(p), 1/W), the one assembly.
+The batch packs its ForceProblem members' torque rows in Python from ``p.limit_rows``
+(conic_form.unit_limit_rows) and copies them into the kernel's buffers in compiled code;
+this test pins the copied rows, row by row, to realtime.solver._torque_rows(ConicForm(p),
+1/W), the rows of the Clarabel form's blocks.
 """
 
 from __future__ import annotations
@@ -45,12 +47,13 @@ def _one_sided_with_a_dead_joint(never: bool) -> gf.ForceProblem:
 def test_compiled_torque_rows_equal_the_conic_form_rows(problem):
     winv = 1.0 / problem.weights
     want = _torque_rows(ConicForm(problem), winv)
-    packed = pack([problem])
-    q, m = int(packed.mi[0, BS.MI_Q]), winv.size
+    # behind a Grasp and a problem of another size: the member's rows are found by offset
+    other = rt_problem(5, "soft", seed=9)
+    packed = pack([other.grasp, other, problem])
+    q, m = int(packed.mi[2, BS.MI_Q]), winv.size
     assert q == want.rows.shape[0]
     A, b = np.full((q, m), np.nan), np.full(q, np.nan)
-    never, rows = BS._torque_rows(0, packed.mi, packed.jflat, packed.tlim, winv, A, b, 0, q, m)
-    assert rows == q
-    assert bool(never) == (want.never.size > 0)
+    BS._torque_rows(2, packed.mi, packed.rflat, packed.rb, A, b, 0, m)
+    assert bool(packed.mi[2, BS.MI_NEVER]) == (want.never.size > 0)
     np.testing.assert_allclose(A, want.rows, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(b, want.bconst, rtol=1e-12, atol=1e-15)

@@ -5,9 +5,12 @@ the closure margin, the real-time kernel, the robustness grip criterion) takes i
 here: a :class:`ConicForm` of a ForceProblem, or (for data that change per sample, the grip
 criterion's perturbed G', J', mu') the raw-array builders :func:`equilibrium_rows`,
 :func:`torque_rows`, :func:`normal_selector`, :func:`friction_rows` and the cone lists
-:func:`linear_cones`, :func:`friction_cones` the form itself uses.  With x = lambda (m,)
-and Clarabel's convention A x + s = b, s in K, the blocks are, in this order (each only when
-it has rows):
+:func:`linear_cones`, :func:`friction_cones` the form itself uses.  The interior-point
+consumers without a zero cone (the real-time kernel, ``solve_many``'s compiled set-up,
+``barrier``) take the limit rows as unit inequalities: :func:`unit_rows` of the form's
+blocks, or at once on the arrays :func:`unit_limit_rows` (the same rows).
+With x = lambda (m,) and Clarabel's convention A x + s = b, s in K, the blocks are, in this
+order (each only when it has rows):
 
     equilibrium    G lambda + s = -g           s in {0}^6                   [N, N m]
     equality       J_N^T lambda + s = N^T tau_0  s in {0}  (actuation: the torques the
@@ -53,6 +56,7 @@ from scipy import sparse
 from .status import Status
 
 if TYPE_CHECKING:
+    from .actuation import LimitRows
     from .problem import ForceProblem
 
 __all__ = [
@@ -73,6 +77,8 @@ __all__ = [
     "normal_selector",
     "settings",
     "torque_rows",
+    "unit_limit_rows",
+    "unit_rows",
 ]
 
 
@@ -126,6 +132,53 @@ def torque_rows(
     lim = limit[joints]
     scale = np.where(scale > 0, scale, np.maximum(np.abs(lim), 1.0 * (lim == 0)))
     return sign * cols.T / scale[:, None], sign * lim / scale, scale
+
+
+def unit_rows(
+    A: np.ndarray, b: np.ndarray, winv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Rows A lambda <= b as unit rows a^T x <= c in the scaled variables x = W lambda:
+    a = W^-1 A_r / n_r, c = b_r / n_r, n_r = ||W^-1 A_r||_2 (unit rows keep an interior-point
+    method's Hessian well scaled).  A row with n_r = 0 reads 0 <= b_r: it is dropped (always
+    true, or, when b_r < 0, never: the caller's ``live`` mask tells which).
+
+    Returns (a (q', m), c (q',), n (q',), live (q,) bool) over the q' rows with n_r > 0.
+    """
+    X = np.asarray(A, dtype=float) * winv
+    n = np.sqrt(np.einsum("ij,ij->i", X, X))
+    live = n > 0.0
+    if live.all():  # the usual case: no copies
+        return X / n[:, None], b / n, n, live
+    return X[live] / n[live, None], b[live] / n[live], n[live], live
+
+
+def unit_limit_rows(rows: LimitRows, winv: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Every finite side of the limit rows (:class:`graspforce.core.actuation.LimitRows`) as a
+    unit inequality a^T x <= c in x = W lambda, for the interior-point consumers without a
+    zero cone (the real-time kernel's batch set-up, ``barrier``).
+
+    The rows of :func:`torque_rows` (sign R_:,j^T lambda <= sign bound_j, +1 and the upper
+    bound, -1 and the lower one) scaled as :func:`unit_rows` does: a = sign W^-1 R_:,j / n_j,
+    c = sign bound_j / n_j, n_j = ||W^-1 R_:,j||_2, stacked by row j (joints, then actuators,
+    then equality rows), the upper side first; an equality row (lower == upper) gives both
+    sides.  A row no force moves (n_j = 0) is left out; ``never`` is True when one of them
+    asks for 0 <= c < 0 (every load is then infeasible).  Written on the arrays at once (a
+    batch calls it per member): the same rows as the blocks of :class:`ConicForm` taken
+    through :func:`unit_rows` (tests/test_batch_rows.py).
+
+    Returns (a (q, m), c (q,), never).
+    """
+    X = rows.matrix * winv[:, None]  # (m, n): W^-1 R
+    n = np.sqrt(np.einsum("ij,ij->j", X, X))
+    signed = np.column_stack([rows.upper, -rows.lower])  # sign x bound of each side
+    j, side = np.nonzero(np.isfinite(signed))  # row-major: by row, the upper side first
+    c, nj = signed[j, side], n[j]
+    live = nj > 0.0
+    never = bool(np.any(c[~live] < 0.0))
+    if not live.all():
+        j, side, c, nj = j[live], side[live], c[live], nj[live]
+    a = X[:, j].T * ((1.0 - 2.0 * side) / nj)[:, None]
+    return a, c / nj, never
 
 
 def normal_selector(normal_index: np.ndarray, contacts: np.ndarray, m: int) -> sparse.csr_matrix:

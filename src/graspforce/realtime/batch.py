@@ -231,8 +231,8 @@ def _fast_path(items, gs, max_iter, out: _Answers) -> None:
             pk = pack(items[lo:hi])
             lams = np.full(pk.vstart[-1], np.nan)
             res = (lams, codes[lo:hi], its[lo:hi], objs[lo:hi])
-            args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.tab, gs[lo:hi],
-                    tols, int(max_iter), pk.sizes, *res)  # fmt: skip
+            args = (pk.mi, pk.mf, pk.cd, pk.kind, pk.gflat, pk.jflat, pk.tlim, pk.rflat, pk.rb,
+                    pk.tab, gs[lo:hi], tols, int(max_iter), pk.sizes, *res)  # fmt: skip
             blocks.append((lo, hi, pk.vstart.tolist(), lams, _start_chunks(hi - lo, args, workers)))
         for lo, hi, vstart, lams, futures in blocks:
             for f in futures:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.conic_form import unit_limit_rows
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 from ..errors import InputError
@@ -33,6 +34,8 @@ class Packed:
     gflat: np.ndarray
     jflat: np.ndarray
     tlim: np.ndarray
+    rflat: np.ndarray  # the members' torque rows a (q, m), flat (conic_form.unit_limit_rows)
+    rb: np.ndarray  # their right-hand sides c (a^T x <= c)
     tab: np.ndarray
     sizes: np.ndarray
     vstart: np.ndarray  # (n + 1,) first variable of each member in the stacked lambdas
@@ -85,22 +88,13 @@ def _grasp_contacts(grasps: list[Grasp]):
     return cd, soft, ncs, centers
 
 
-def _torque_row_count(p: ForceProblem) -> int:
-    """q: the finite bounds of limit rows whose W^-1 R column is nonzero (see _torque_rows;
-    R = ``p.limit_rows``: the joints, and an actuation's actuator and equality rows, an
-    equality row counting twice as lower == upper)."""
-    rows = p.limit_rows
-    if not rows.n_rows:
-        return 0
-    nrm = np.sqrt(np.sum((rows.matrix / p.weights[:, None]) ** 2, axis=0))
-    live = nrm != 0.0
-    finite = np.isfinite(rows.upper).astype(int) + np.isfinite(rows.lower)
-    return int(np.sum(finite[live]))
-
-
 def _problem_parts(problems: list[ForceProblem]):
-    """Per-contact rows, soft flags, G, J and limits of the ForceProblem members."""
-    cds, softs, gs, js, tls, info = [], [], [], [], [], []
+    """Per-contact rows, soft flags, G, J, limits and torque rows of the ForceProblem members.
+
+    The torque rows are the conic form's (:func:`graspforce.core.conic_form.unit_limit_rows`
+    on ``p.limit_rows``: the joints, and an actuation's actuator and equality rows, an
+    equality row as its pair), in x = W lambda, as RealtimeSolver takes them."""
+    cds, softs, gs, js, tls, rs, rbs, info = [], [], [], [], [], [], [], []
     for p in problems:
         soft = np.array([md.soft for md in p.models])
         cd = np.zeros((p.n_contacts, B.CD))
@@ -112,11 +106,16 @@ def _problem_parts(problems: list[ForceProblem]):
         gs.append(p.G.ravel())
         rows = p.limit_rows  # the kernel's "torque rows": joints, actuators, equalities
         k = rows.n_rows
+        q, never = 0, False
         if k:
             js.append(rows.matrix.ravel())
             tls.append(np.column_stack([rows.lower, rows.upper]))
-        info.append((p.n_contacts, p.G.size, k, _torque_row_count(p), p.torsion_weight))
-    return cds, softs, gs, js, tls, info
+            a, c, never = unit_limit_rows(rows, 1.0 / p.weights)
+            rs.append(a.ravel())
+            rbs.append(c)
+            q = c.size
+        info.append((p.n_contacts, p.G.size, k, q, int(never), p.torsion_weight))
+    return cds, softs, gs, js, tls, rs, rbs, info
 
 
 def _templates(keys: np.ndarray):
@@ -154,9 +153,10 @@ def pack(items: list) -> Packed:
         soft_parts.append(soft)
         nct = int(cstart[-1])
     gflat, jflat, tlim = np.zeros(0), np.zeros(0), np.zeros((0, 2))
+    rflat, rb = np.zeros(0), np.zeros(0)
     if pi:
-        cds, softs, gs, js, tls, info = _problem_parts([items[i] for i in pi])
-        nc_p, gsize, k_p, q_p, tw = (np.array(col) for col in zip(*info))
+        cds, softs, gs, js, tls, rs, rbs, info = _problem_parts([items[i] for i in pi])
+        nc_p, gsize, k_p, q_p, never_p, tw = (np.array(col) for col in zip(*info))
         cstart = nct + np.concatenate([[0], np.cumsum(nc_p)])
         mi[pi, B.MI_C0], mi[pi, B.MI_C1] = cstart[:-1], cstart[1:]
         mi[pi, B.MI_TYPE] = B.PROBLEM
@@ -164,12 +164,16 @@ def pack(items: list) -> Packed:
         mi[pi, B.MI_JOFF] = np.concatenate([[0], np.cumsum(gsize // 6 * k_p)[:-1]])
         mi[pi, B.MI_J0] = np.concatenate([[0], np.cumsum(k_p)[:-1]])
         mi[pi, B.MI_K], mi[pi, B.MI_Q] = k_p, q_p
+        mi[pi, B.MI_ROFF] = np.concatenate([[0], np.cumsum(q_p * gsize // 6)[:-1]])
+        mi[pi, B.MI_R0] = np.concatenate([[0], np.cumsum(q_p)[:-1]])
+        mi[pi, B.MI_NEVER] = never_p
         mf[pi, B.MF_TW] = tw
         cd_parts += cds
         soft_parts += softs
         gflat = np.concatenate(gs)
         if js:
             jflat, tlim = np.concatenate(js), np.concatenate(tls)
+            rflat, rb = np.concatenate(rs), np.concatenate(rbs)
     cd = np.concatenate(cd_parts) if len(cd_parts) > 1 else cd_parts[0]
     kind = np.concatenate(soft_parts).astype(np.int64)
     ncs = mi[:, B.MI_C1] - mi[:, B.MI_C0]
@@ -190,4 +194,4 @@ def pack(items: list) -> Packed:
         ],
         dtype=np.int64,
     )
-    return Packed(mi, mf, cd, kind, gflat, jflat, tlim, tab, sizes, vstart)
+    return Packed(mi, mf, cd, kind, gflat, jflat, tlim, rflat, rb, tab, sizes, vstart)

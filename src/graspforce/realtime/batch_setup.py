@@ -46,11 +46,14 @@ __all__ = ["CD", "FILLED", "MF", "MI", "SETUP_FAILED", "solve_chunk"]
 FILLED = ("A", "AT", "BCONST", "S", "UP", "MU", "D3", "FMIN", "TINV", "WINV", "G", "PINV",
           "JT", "TL", "TU", "TOLS")  # fmt: skip
 
-#: columns of the member int table mi (n, 10): type, contacts c0..c1-1, first variable,
+#: columns of the member int table mi (n, 12): type, contacts c0..c1-1, first variable,
 #: offsets of G (6, m) in gflat and of J (m, k) in jflat (problems), first joint (rows of
-#: tlim), joints k, torque rows q, the first of the member's 6 template rows (rank 1..6)
+#: tlim), joints k, torque rows q, the first of the member's 6 template rows (rank 1..6),
+#: the offset of its q torque rows (q, m) in rflat and the first of them in rb, and 1 when
+#: one of its limit rows can never hold (0 <= c < 0)
 MI_TYPE, MI_C0, MI_C1, MI_V0, MI_GOFF, MI_JOFF, MI_J0, MI_K, MI_Q, MI_TBASE = range(10)
-MI = 10
+MI_ROFF, MI_R0, MI_NEVER = 10, 11, 12
+MI = 13
 #: columns of the member float table mf (n, 4): centre xyz [m], torsion weight
 MF_CX, MF_TW = 0, 3
 MF = 4
@@ -233,45 +236,20 @@ def _winv(i, mi, mf, kind, winv):
 
 
 @njit(cache=True, _nrt=False)
-def _torque_rows(i, mi, jflat, tlim, winv, A, bconst, r, nrow, m):
-    """Rows r.. of A and bconst from the finite torque limits, as RealtimeSolver builds them.
-
-    Joint j's column of W^-1 J, normalised (norm nu_j): +col/nu_j, b = -tau_U/nu_j for a
-    finite upper limit, then -col/nu_j, b = tau_L/nu_j for a finite lower one.  A zero column
-    (no contact loads the joint) whose limits exclude tau = 0 makes every load infeasible.
-    Returns (never, rows written), -1 rows when the layout's q was too small.
-    """
-    joff, j0, k = mi[i, MI_JOFF], mi[i, MI_J0], mi[i, MI_K]
-    row = r
-    never = False
-    for jj in range(k):
-        acc = 0.0
+def _torque_rows(i, mi, rflat, rb, A, bconst, r, m):
+    """Rows r.. of A and bconst: member i's q torque rows a^T x <= c as the kernel takes them
+    (a, bconst = -c), built in Python by the conic form (batch_pack, with
+    :func:`graspforce.core.conic_form.unit_limit_rows`); only copied here."""
+    o, r0 = mi[i, MI_ROFF], mi[i, MI_R0]
+    for a in range(mi[i, MI_Q]):
         for j in range(m):
-            v = jflat[joff + j * k + jj] * winv[j]
-            acc += v * v
-        nrm = math.sqrt(acc)
-        lo, hi = tlim[j0 + jj, 0], tlim[j0 + jj, 1]
-        if nrm == 0.0:
-            if lo > 0.0 or hi < 0.0:
-                never = True
-            continue
-        for side in range(2):  # upper limit, then lower limit
-            lim = -hi if side == 0 else lo
-            if not math.isfinite(lim):
-                continue
-            if row >= nrow:
-                return never, -1
-            sign = 1.0 if side == 0 else -1.0
-            for j in range(m):
-                A[row, j] = sign * jflat[joff + j * k + jj] * winv[j] / nrm
-            bconst[row] = lim / nrm
-            row += 1
-    return never, row
+            A[r + a, j] = rflat[o + a * m + j]
+        bconst[r + a] = -rb[r0 + a]
 
 
 @njit(cache=True, _nrt=False)
-def _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, tols):
-    """Every cf section of member i (E, S, Up the basis); returns (never, ok)."""
+def _fill_cf(i, mi, mf, cd, jflat, tlim, rflat, rb, G, winv, E, S, Up, r, m, nc, bc, cf, tols):
+    """Every cf section of member i (E, S, Up the basis)."""
     q, k = mi[i, MI_Q], mi[i, MI_K]
     nrow = r + q
     A = cf[bc[K.CF.A] : bc[K.CF.A + 1]].reshape((nrow, m))
@@ -281,9 +259,7 @@ def _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, to
         bconst[a] = 0.0
         for j in range(m):
             A[a, j] = E[a, j]
-    never, rows = _torque_rows(i, mi, jflat, tlim, winv, A, bconst, r, nrow, m)
-    if rows != nrow:
-        return never, False
+    _torque_rows(i, mi, rflat, rb, A, bconst, r, m)
     for a in range(nrow):
         for j in range(m):
             AT[j, a] = A[a, j]
@@ -315,7 +291,6 @@ def _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, to
         for j in range(m):
             JT[jj, j] = jflat[joff + j * k + jj]
     _copy(tols, cf, bc[K.CF.TOLS], tols.size)
-    return never, True
 
 
 @njit(cache=True, _nrt=False)
@@ -408,8 +383,9 @@ def _fast_basis(i, mi, mf, cd, kind, gflat, scratch, mmax):
 
 
 @njit(cache=True, _nrt=False)
-def _fill(i, r, mi, mf, cd, kind, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
-    """The kernel buffers of member i from its basis (rank r); False if the layout is off."""
+def _fill(i, r, mi, mf, cd, kind, jflat, tlim, rflat, rb, tab, tols, cf, ci, wf, wi, scratch,
+          mmax):  # fmt: skip
+    """The kernel buffers of member i from its basis (rank r)."""
     c0, c1 = mi[i, MI_C0], mi[i, MI_C1]
     nc = c1 - c0
     m = _n_vars(kind, c0, c1)
@@ -418,15 +394,15 @@ def _fill(i, r, mi, mf, cd, kind, jflat, tlim, tab, tols, cf, ci, wf, wi, scratc
     Up = small[180:216].reshape((6, 6))
     bnd = tab[mi[i, MI_TBASE] + r - 1]
     bc = bnd[: K._NCF + 1]
-    never, ok = _fill_cf(i, mi, mf, cd, jflat, tlim, G, winv, E, S, Up, r, m, nc, bc, cf, tols)
-    if not ok:
-        return False
+    _fill_cf(i, mi, mf, cd, jflat, tlim, rflat, rb, G, winv, E, S, Up, r, m, nc, bc, cf, tols)
+    never = mi[i, MI_NEVER] != 0
     _header(ci, kind, c0, nc, m, r, mi[i, MI_Q], mi[i, MI_K], never, bnd)
-    return True  # wf and wi: zeroed by _attempt
+    # wf and wi: zeroed by _attempt
 
 
 @njit(cache=True)
-def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
+def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, rflat, rb, tab, tols, cf, ci, wf, wi, scratch,
+           mmax):  # fmt: skip
     """Fill the kernel buffers for member i; returns -2 (ready) or SETUP_FAILED.
 
     Only the SVD (rank-deficient or ill-conditioned G) allocates; the rest runs with numba's
@@ -443,8 +419,7 @@ def _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi, s
         r = _svd_basis(np.ascontiguousarray(Gs), m, E, S, Up)
     if r == 0:
         return SETUP_FAILED
-    if not _fill(i, r, mi, mf, cd, kind, jflat, tlim, tab, tols, cf, ci, wf, wi, scratch, mmax):
-        return SETUP_FAILED
+    _fill(i, r, mi, mf, cd, kind, jflat, tlim, rflat, rb, tab, tols, cf, ci, wf, wi, scratch, mmax)
     return -2
 
 
@@ -476,8 +451,8 @@ def _attempt(g, cf, ci, wf, wi, lam, maxit, info, interior):
 
 
 @njit(cache=True, nogil=True)
-def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, maxit, sizes,
-                lams, codes, iters, objs):  # fmt: skip
+def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, rflat, rb, tab, gs, tols, maxit,
+                sizes, lams, codes, iters, objs):  # fmt: skip
     """Set up and cold-solve members lo..hi-1 with one set of buffers (the GIL released).
 
     sizes: (cf, wf, wi, ci, largest m) buffer sizes.  Writes lambda into lams[v0 : v0 + m],
@@ -492,8 +467,8 @@ def solve_chunk(lo, hi, mi, mf, cd, kind, gflat, jflat, tlim, tab, gs, tols, max
     scratch = np.empty(19 * mmax + _SMALL)
     info = np.zeros(4)
     for i in range(lo, hi):
-        code = _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, tab, tols, cf, ci, wf, wi,
-                      scratch, mmax)  # fmt: skip
+        code = _setup(i, mi, mf, cd, kind, gflat, jflat, tlim, rflat, rb, tab, tols, cf, ci, wf,
+                      wi, scratch, mmax)  # fmt: skip
         if code == SETUP_FAILED:
             codes[i] = code
             continue

@@ -21,7 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..core.checks import check_int, check_matrix, check_vector
-from ..core.conic_form import ConicForm
+from ..core.conic_form import ConicForm, unit_rows
 from ..core.problem import ForceProblem
 from ..core.solution import TOLERANCES, Solution
 from ..core.status import KERNEL_STATUS, STATUS_CODE, Status
@@ -93,8 +93,9 @@ _KERNEL_BLOCKS = ("torque_upper", "torque_lower", "actuator_upper", "actuator_lo
 
 def _torque_rows(form: ConicForm, winv: np.ndarray) -> KernelRows:
     """The conic form's limit rows A lambda <= b on J^T lambda, as the kernel's rows
-    a^T x <= c in x = W lambda: a = W^-1 A_row / n, c = b / n, n = |W^-1 A_row| (unit rows
-    keep the dual Hessian well scaled).  The joints' rows ("torque_upper"/"torque_lower")
+    a^T x <= c in x = W lambda: a = W^-1 A_row / n, c = b / n, n = |W^-1 A_row|
+    (:func:`graspforce.core.conic_form.unit_rows`; unit rows keep the dual Hessian well
+    scaled).  The joints' rows ("torque_upper"/"torque_lower")
     come first, by joint, upper row first; then an actuation's actuator rows, by actuator;
     then each equality row A_row lambda = b as the pair A_row lambda <= b, -A_row lambda <=
     -b (its free multiplier is the pair's difference; the dual stays bound-constrained).
@@ -121,25 +122,15 @@ def _torque_rows(form: ConicForm, winv: np.ndarray) -> KernelRows:
             for side, sgn in ((0, 1.0), (1, -1.0)):
                 parts.append((2, int(eq.index[a]), side, start + a, sgn * A[a], sgn * b[a], sgn))
     parts.sort(key=lambda t: (t[0], t[1], t[2]))
-    rows, bconst, position, norm, never, sign, never_sign = [], [], [], [], [], [], []
-    for _, _, _, pos, row, b, sgn in parts:
-        x_row = row * winv
-        n = float(np.linalg.norm(x_row))
-        if n == 0.0:
-            if b < 0.0:
-                never.append(pos)
-                never_sign.append(sgn)
-            continue
-        rows.append(x_row / n)
-        bconst.append(-b / n)
-        position.append(pos)
-        norm.append(n)
-        sign.append(sgn)
+    if not parts:
+        z, zi = np.zeros(0), np.zeros(0, dtype=np.intp)
+        return KernelRows(np.zeros((0, m)), z, zi, z, zi, z, z)
+    _, _, _, pos, row, b, sgn = (np.array(col) for col in zip(*parts))
+    a, c, n, live = unit_rows(row.reshape(-1, m), b.astype(float), winv)
+    never = ~live & (b < 0.0)
     return KernelRows(
-        np.array(rows).reshape(len(rows), m), np.array(bconst, dtype=float),
-        np.array(position, dtype=np.intp), np.array(norm, dtype=float),
-        np.array(never, dtype=np.intp), np.array(sign, dtype=float),
-        np.array(never_sign, dtype=float),
+        a, -c, pos[live].astype(np.intp), n, pos[never].astype(np.intp),
+        sgn[live].astype(float), sgn[never].astype(float),
     )  # fmt: skip
 
 

@@ -69,6 +69,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
+from ..core.conic_form import unit_limit_rows
 from ..core.problem import ForceProblem
 from ..core.solution import Solution
 from ..errors import InputError
@@ -160,23 +161,14 @@ class BarrierSolver(MethodSolver):
         self._blocks()
 
     def _torque_rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """Normalised rows a_j lambda <= c_j (both sides of every finite limit) of the
-        problem's limit rows: torque limits, and an actuation's actuator limits."""
+        """Unit rows a_j lambda <= c_j (both sides of every finite limit) of the problem's
+        limit rows, torque limits and an actuation's actuator limits, from the conic form
+        (:func:`graspforce.core.conic_form.unit_limit_rows` with W = I: each row divided by
+        its 2-norm, so sigma = a_j lambda - c_j is in [N]).  A row no force moves is left
+        out (it is constant; the exact-constraint check judges it)."""
         p = self.problem
-        lim = p.limit_rows
-        rows, rhs = [], []
-        for j in range(lim.n_rows):
-            col = lim.matrix[:, j]
-            nrm = float(np.linalg.norm(col))
-            if nrm == 0.0:
-                continue
-            if np.isfinite(lim.upper[j]):
-                rows.append(col / nrm)
-                rhs.append(lim.upper[j] / nrm)
-            if np.isfinite(lim.lower[j]):
-                rows.append(-col / nrm)
-                rhs.append(-lim.lower[j] / nrm)
-        return np.array(rows).reshape(-1, p.n_vars), np.array(rhs)
+        rows, rhs, _ = unit_limit_rows(p.limit_rows, np.ones(p.n_vars))
+        return rows, rhs
 
     # ----------------------------------------------------------------- the cost
     def _blocks(self) -> None:
