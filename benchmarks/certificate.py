@@ -90,7 +90,7 @@ def _unit(m, rows, sign):
 
 def legacy(p, g, lam):
     """from_primal as it was before (least squares in z, unit weights)."""
-    s = kkt.force_scale(p, g, lam)
+    s = kkt.tolerance_scale(p, g, lam)
     A, unpack = _legacy_columns(p, lam, s, gf.core.solution.TOLERANCES["set"])
     u = np.linalg.lstsq(A.toarray(), -2.0 * lam, rcond=None)[0]
     return gf.Certificate.from_multipliers(p, g, lam, **unpack(u))

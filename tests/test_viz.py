@@ -34,7 +34,7 @@ def _legend_labels(fig):
     return labels
 
 
-def test_hand_picture_has_finger_legend_and_force_scale():
+def test_hand_picture_has_finger_legend_and_arrow_scale():
     sc = gf.scenarios.paper_grasp("tripod")
     fig = draw_scenario(sc, gf.solve(sc.problem, sc.weight))
     labels = _legend_labels(fig)

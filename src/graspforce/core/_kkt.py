@@ -20,8 +20,14 @@ from .checks import check_vector
 if TYPE_CHECKING:  # only for annotations: the core's data modules are not imported
     from .problem import ForceProblem
 
-__all__ = ["QUADRATIC", "SUM", "dual_cone_violation", "force_scale", "primal_violations",
-           "relative"]  # fmt: skip
+__all__ = [
+    "QUADRATIC",
+    "SUM",
+    "dual_cone_violation",
+    "primal_violations",
+    "relative",
+    "tolerance_scale",
+]  # fmt: skip
 
 QUADRATIC, SUM = "quadratic", "sum"
 
@@ -33,15 +39,16 @@ def relative(value: float, scale: float) -> float:
     return 0.0 if value == 0 else float("inf")
 
 
-def force_scale(problem: ForceProblem, wrench: np.ndarray, lam: np.ndarray) -> float:
-    """s = max(|g|_inf, max f_min, |lambda|_inf) [N]: the scale of every relative tolerance."""
+def tolerance_scale(problem: ForceProblem, wrench: np.ndarray, lam: np.ndarray) -> float:
+    """The tolerance scale s = max(|g|_inf, max f_min, |lambda|_inf) [N]: the force every
+    relative tolerance is measured against (``Solution.scale``, ``Certificate.scale``)."""
     parts = [np.abs(wrench).max(), np.max(problem.min_normal, initial=0.0)]
     if np.all(np.isfinite(lam)):
         parts.append(np.abs(lam).max(initial=0.0))
     return float(max(parts))
 
 
-def limit_force_scale(problem: ForceProblem) -> float:
+def limit_tolerance_scale(problem: ForceProblem) -> float:
     """max_j |b_j| / ||R_:,j||_1 over the finite bounds b of the limit rows [N]: the contact
     force a row's right-hand side asks for (the scale of a zero load that the limits alone
     make infeasible, e.g. a spring no actuator can hold; 0 without such rows)."""

@@ -65,10 +65,10 @@ from ._kkt import (
     _relative_torque,
     _sets,
     dual_cone_violation,
-    force_scale,
-    limit_force_scale,
+    limit_tolerance_scale,
     primal_violations,
     relative,
+    tolerance_scale,
 )
 from ._multipliers import recover
 from .checks import check_vector
@@ -77,7 +77,7 @@ from .status import SOLUTION_STATUSES, Status
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
 
-__all__ = ["STATUSES", "TOLERANCES", "Certificate", "Solution", "force_scale", "relative"]
+__all__ = ["STATUSES", "TOLERANCES", "Certificate", "Solution", "relative", "tolerance_scale"]
 
 STATUSES = SOLUTION_STATUSES
 
@@ -166,7 +166,7 @@ class Certificate:
         tol = {**TOLERANCES, **(tolerances or {})}
         p = problem
         g, lam = _checked(p, wrench, forces, objective)
-        s = force_scale(p, g, lam)
+        s = tolerance_scale(p, g, lam)
         mult = _Multipliers.of(p, y, nu_lower, nu_upper, nu_min, nu_max)
         f, grad = _objective(p, lam, objective)
         z = mult.cone_dual(p, grad)
@@ -221,7 +221,7 @@ class Certificate:
         """
         tol = {**TOLERANCES, **(tolerances or {})}
         g, lam = _checked(problem, wrench, forces, objective)
-        s = force_scale(problem, g, lam)
+        s = tolerance_scale(problem, g, lam)
         _, grad = _objective(problem, lam, objective)
         best, worst = None, np.inf
         for reading, mult in recover(problem, lam, grad, s, tol["set"]):
@@ -271,9 +271,9 @@ class Certificate:
         mult = _Multipliers.of(p, y, nu_lower, nu_upper, nu_min, nu_max)
         z = mult.cone_dual(p, np.zeros(p.n_vars))
         bound = float(mult.y @ g) - _ray_constant(p, mult)
-        s = force_scale(p, g, np.full(p.n_vars, np.nan))
+        s = tolerance_scale(p, g, np.full(p.n_vars, np.nan))
         if s == 0:  # a zero load the limits alone make infeasible: their own force scale
-            s = limit_force_scale(p)
+            s = limit_tolerance_scale(p)
         if cone_duals is None:
             cone_viol = float(np.max(dual_cone_violation(p, z), initial=0.0))
         else:
@@ -397,7 +397,7 @@ class Solution:
     @property
     def scale(self) -> float:
         """s = max(|g|_inf, max f_min, |lambda|_inf) [N] (module docstring)."""
-        return force_scale(self.problem, self.wrench, self.lam)
+        return tolerance_scale(self.problem, self.wrench, self.lam)
 
     def residuals(self) -> dict[str, float]:
         """Residuals against the EXACT constraints (NaN when there is no answer).

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from ..core.solution import TOLERANCES, Certificate, Solution, force_scale
+from ..core.solution import TOLERANCES, Certificate, Solution, tolerance_scale
 from ..core.status import Status
 
 if TYPE_CHECKING:
@@ -149,7 +149,7 @@ class KernelDuals:
         lim = self.form.block("min_normal")
         if lim is None:
             return nu
-        s = force_scale(p, g, lam)
+        s = tolerance_scale(p, g, lam)
         ln = lam[p.normal_index]
         at_min = lim.index[ln[lim.index] <= p.min_normal[lim.index] + TOLERANCES["set"] * s]
         if at_min.size == 0:

@@ -27,8 +27,8 @@ from .style import (
     DIGIT_COLOURS,
     FRAME_COLOURS,
     OBJECT_COLOUR,
+    arrow_scale,
     cone_outline,
-    force_scale,
 )
 
 __all__ = ["contact_hover", "problem_figure", "scenario_figure", "slip_margin", "write_html"]
@@ -201,7 +201,7 @@ def _contact_traces(go, problem, solution, labels, colours, frame_length, force_
     if solution is None or not solution.found:
         return traces
     f = np.asarray(solution.object_forces, float)
-    per_newton, _ = force_scale(f, force_length)
+    per_newton, _ = arrow_scale(f, force_length)
     tails = P - per_newton * f
     x, y, z = _segments_xyz(list(zip(tails, P)))
     traces["forces"].append(go.Scatter3d(

@@ -35,8 +35,8 @@ from .style import (
     DIGIT_COLOURS,
     FRAME_COLOURS,
     OBJECT_COLOUR,
+    arrow_scale,
     cone_outline,
-    force_scale,
 )
 
 __all__ = ["VIEWS", "draw_problem", "draw_scenario"]
@@ -140,7 +140,7 @@ def _draw_forces(ax, contacts, solution, force_length, cone_slant, anchor, view)
     """Arrows (ending at the contacts), cone outlines and a labelled reference arrow drawn
     across the screen (never foreshortened) from ``anchor``."""
     f = np.asarray(solution.object_forces, float)
-    per_newton, ref = force_scale(f, force_length)
+    per_newton, ref = arrow_scale(f, force_length)
     for c, fi in zip(contacts, f):
         v = per_newton * fi
         if np.linalg.norm(v) > 1e-9:

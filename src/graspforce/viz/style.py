@@ -11,8 +11,8 @@ __all__ = [
     "DIGIT_COLOURS",
     "FRAME_COLOURS",
     "OBJECT_COLOUR",
+    "arrow_scale",
     "cone_outline",
-    "force_scale",
     "nice_number",
 ]
 
@@ -43,9 +43,10 @@ def nice_number(x: float) -> float:
     return 10.0 ** (k - 1) * 5.0
 
 
-def force_scale(forces: np.ndarray, force_length: float) -> tuple[float, float]:
-    """(metres per newton, a round reference force [N]) so that the largest force is drawn
-    ``force_length`` [m] long and the reference is about half of it."""
+def arrow_scale(forces: np.ndarray, force_length: float) -> tuple[float, float]:
+    """The drawing's arrow scale: (metres per newton, a round reference force [N]) so that
+    the largest force is drawn ``force_length`` [m] long and the reference is about half of
+    it (not the tolerance scale s of :func:`graspforce.core._kkt.tolerance_scale`)."""
     f = np.asarray(forces, float).reshape(-1, 3)
     big = float(np.max(np.linalg.norm(f, axis=1))) if len(f) else 0.0
     if not big > 0:
@@ -64,7 +65,9 @@ def cone_outline(p, n, mu, slant: float, k: int = 24) -> tuple[np.ndarray, np.nd
     o = np.cross(n, t)
     axial, radius = slant / math.hypot(1.0, mu), slant * mu / math.hypot(1.0, mu)
     th = np.linspace(0, 2 * np.pi, k, endpoint=False)
-    rim = np.asarray(p, float) - axial * n + radius * (
-        np.cos(th)[:, None] * t + np.sin(th)[:, None] * o
+    rim = (
+        np.asarray(p, float)
+        - axial * n
+        + radius * (np.cos(th)[:, None] * t + np.sin(th)[:, None] * o)
     )
     return rim, np.asarray(p, float)
