@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 
 import graspforce as gf
 from graspforce.manipulation import Trajectory, plan
+from graspforce.viz.style import HIGHLIGHT_COLOUR, INK
 
 
 def smooth(s):
@@ -88,15 +89,17 @@ def draw(out: Path) -> Path:
         ax.set_title(f"{title}\nlargest speed-up that holds: {p.speedup:.2f}x")
         ax.set_ylabel("normal force per contact [N]")
         ax = axes[1, col]
-        ax.plot(t, p.torque_use, color="tab:red")
-        ax.axhline(1.0, color="k", ls="--", lw=0.8)
+        ax.plot(t, p.torque_use, color=HIGHLIGHT_COLOUR)
+        ax.axhline(1.0, color=INK, ls="--", lw=0.8)
         ax.set_ylabel("max joint torque / limit")
         ax.set_ylim(0, 1.1)
         ax = axes[2, col]
         ax.plot(t, np.linalg.norm(p.loads[:, :3], axis=1), label="|force| [N]")
         ax.plot(t, 100 * np.linalg.norm(p.loads[:, 3:], axis=1), label="100 |moment| [N m]")
         if (~p.held).any():
-            ax.plot(t[~p.held], np.zeros((~p.held).sum()), "rx", label="not held")
+            ax.plot(
+                t[~p.held], np.zeros((~p.held).sum()), "x", color=HIGHLIGHT_COLOUR, label="not held"
+            )
         ax.set_ylabel("load in the palm frame")
         ax.set_xlabel("time [s]")
         ax.legend(fontsize=8)

@@ -23,6 +23,7 @@ import numpy as np
 
 import graspforce as gf
 from graspforce.mujoco import grasp_at, load_hand
+from graspforce.viz.style import HAND_GEOM_COLOUR, HIGHLIGHT_COLOUR, LOAD_COLOUR, OBJECT_GEOM_COLOUR
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -70,7 +71,7 @@ def draw(sc, sol, path):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
         for g in range(m.ngeom):
             obj = int(m.geom_bodyid[g]) == sc.object_body
-            color = "tab:orange" if obj else "0.45"
+            color = OBJECT_GEOM_COLOUR if obj else HAND_GEOM_COLOUR
             kind = m.geom_type[g]
             if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
                 _capsule(ax, d, g, m, color)
@@ -82,17 +83,17 @@ def draw(sc, sol, path):
                 ax.scatter(*d.geom_xpos[g], s=(2e4 * m.geom_size[g, 0]) ** 2 / 40, color=color)
         for i, (c, f) in enumerate(zip(sc.contacts, forces), start=1):
             p = c.position
-            ax.quiver(*p, *(f * scale), color="tab:red", lw=2)
+            ax.quiver(*p, *(f * scale), color=HIGHLIGHT_COLOUR, lw=2)
             if k == 0:  # labels in the first view only (they overlap in the side view)
                 ax.text(*(p + f * scale * 1.1), f"{i}: {np.linalg.norm(f):.2f} N", fontsize=8)
         w = sc.weight[:3] * scale
-        ax.quiver(*sc.grasp.center, *w, color="tab:blue", lw=2)
+        ax.quiver(*sc.grasp.center, *w, color=LOAD_COLOUR, lw=2)
         if k == 0:
             ax.text(
                 *(sc.grasp.center + w * 1.1),
                 f"load {np.linalg.norm(sc.weight[:3]):.2f} N",
                 fontsize=8,
-                color="tab:blue",
+                color=LOAD_COLOUR,
             )
         lo, hi = np.min(d.geom_xpos, axis=0) - 0.03, np.max(d.geom_xpos, axis=0) + 0.03
         span = np.max(hi - lo) / 2

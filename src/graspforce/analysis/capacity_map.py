@@ -81,6 +81,7 @@ def plot_capacity_map(cmap: CapacityMap, path: str | os.PathLike[str], title: st
     import matplotlib.pyplot as plt
 
     from ..io.atomic import save_figure
+    from ..viz.style import CAPACITY_CMAP, CAPACITY_COLOUR, HIGHLIGHT_COLOUR, INK, UNBOUNDED_COLOUR
 
     if cmap.moment is None:
         raise InputError("plot_capacity_map needs a map over (k, 3) directions")
@@ -92,10 +93,10 @@ def plot_capacity_map(cmap: CapacityMap, path: str | os.PathLike[str], title: st
             finite = np.where(np.isfinite(v), v, np.nan)
             top = np.nanmax(finite) if np.isfinite(finite).any() else 1.0
             shown = np.where(np.isinf(v), 1.1 * top, finite)
-            bars = ax.bar(np.arange(1, k + 1), shown, color="tab:blue")
+            bars = ax.bar(np.arange(1, k + 1), shown, color=CAPACITY_COLOUR)
             for b, val in zip(bars, v):
                 if np.isinf(val):
-                    b.set_color("tab:gray")
+                    b.set_color(UNBOUNDED_COLOUR)
                     ax.text(
                         b.get_x() + b.get_width() / 2,
                         b.get_height(),
@@ -123,13 +124,13 @@ def plot_capacity_map(cmap: CapacityMap, path: str | os.PathLike[str], title: st
                     el[ok],
                     c=v[ok],
                     s=14,
-                    cmap="viridis",
+                    cmap=CAPACITY_CMAP,
                     norm=LogNorm(v[ok].min(), max(v[ok].max(), 1.0001 * v[ok].min())),
                 )
                 fig.colorbar(sc, ax=ax, label=f"largest extra {name} [{unit}] (log)")
             inf, zero = np.isinf(v), v == 0
-            ax.scatter(az[inf], el[inf], marker="x", c="tab:red", s=14, label="unbounded")
-            ax.scatter(az[zero], el[zero], marker=".", c="black", s=10, label="zero")
+            ax.scatter(az[inf], el[inf], marker="x", c=HIGHLIGHT_COLOUR, s=14, label="unbounded")
+            ax.scatter(az[zero], el[zero], marker=".", c=INK, s=10, label="zero")
             ax.set_xlim(-180, 180)
             ax.set_ylim(-90, 90)
             ax.set_xlabel("azimuth of the direction [deg] (from +x toward +y)")

@@ -35,6 +35,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 
 from ..io.atomic import save_figure
+from ..viz.style import INK, series_colour
 from .tables import MODEL_LABEL, grasps, models, paired_forces, variant_order
 
 __all__ = [
@@ -67,7 +68,6 @@ def solve_time_figure(df: pd.DataFrame):
     """The figure of :func:`solve_time`."""
     ms, gs, vs = models(df), grasps(df), variant_order(df)
     fig, axes = plt.subplots(1, len(ms), figsize=(6.5 * len(ms), 4.2), squeeze=False)
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     width = 0.8 / max(len(vs), 1)
     for ax, m in zip(axes[0], ms):
         for j, v in enumerate(vs):
@@ -88,9 +88,9 @@ def solve_time_figure(df: pd.DataFrame):
                 patch_artist=True, manage_ticks=False,
             )  # fmt: skip
             for b in bp["boxes"]:
-                b.set_facecolor(colors[j % len(colors)])
+                b.set_facecolor(series_colour(j))
                 b.set_alpha(0.75)
-            ax.plot([], [], "s", color=colors[j % len(colors)], label=v)
+            ax.plot([], [], "s", color=series_colour(j), label=v)
         ax.set_yscale("log")
         ax.set_xticks(range(len(gs)), gs)
         ax.set_ylabel("solve time [s]")
@@ -138,9 +138,18 @@ def grip_force_figure(df: pd.DataFrame):
                 if s.empty:
                     continue
                 mk, ls, lw = STYLES[j % len(STYLES)]
-                ax.plot(s["magnitude"], s["force"], marker=mk, ls=ls, lw=lw, ms=2 + lw,
-                        color=f"C{j}", mfc="none", markevery=max(1, len(s) // 12),
-                        label=v)  # fmt: skip  (colour by variant: stable when one has no curve)
+                ax.plot(
+                    s["magnitude"],
+                    s["force"],
+                    marker=mk,
+                    ls=ls,
+                    lw=lw,
+                    ms=2 + lw,
+                    color=series_colour(j),
+                    mfc="none",
+                    markevery=max(1, len(s) // 12),
+                    label=v,
+                )  # fmt: skip  (colour by variant: stable when one has no curve)
             run = set(df[(df["grasp"] == g) & (df["model"] == m)]["variant"])
             missing = [v for v in vs if v in run and v not in set(data["variant"])]
             note = f"; no curve: {', '.join(missing)}" if missing else ""
@@ -193,9 +202,9 @@ def lp_convergence_figure(df: pd.DataFrame):
     else:
         for j, ((g, m), s) in enumerate(data.groupby(["grasp", "model"], sort=False)):
             mk, ls, _ = STYLES[j % len(STYLES)]
-            ax.plot(s["segments"], s["excess"], marker=mk, ls=ls,
+            ax.plot(s["segments"], s["excess"], marker=mk, ls=ls, color=series_colour(j),
                     label=f"{g} {MODEL_LABEL.get(m, m)}")  # fmt: skip
-        ax.axhline(0.0, color="k", lw=0.8)
+        ax.axhline(0.0, color=INK, lw=0.8)
         ax.set_xticks(sorted(data["segments"].unique()))
         ax.set_ylabel(f"Σλ_n linear vs {data['reference'].iloc[0]} [%]")
         ax.legend(fontsize=8)

@@ -15,6 +15,7 @@ import pandas as pd
 
 from ..io.atomic import ensure_writable_dir
 from ..io.htmlpage import write_page
+from ..viz.style import series_colour
 from .figures import STYLES, grip_force_data, lp_convergence_data
 from .markdown import render
 from .tables import MODEL_LABEL, grasps, models, variant_order
@@ -28,14 +29,9 @@ _SYMBOL = {
 }  # fmt: skip
 
 
-#: One colour per series index, the same in every panel (matplotlib's default cycle).
-_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
-            "#7f7f7f", "#bcbd22", "#17becf"]  # fmt: skip
-
-
 def _style(j: int) -> dict:
     mk, ls, lw = STYLES[j % len(STYLES)]
-    col = _COLOURS[j % len(_COLOURS)]
+    col = series_colour(j)
     return dict(line=dict(dash=_DASH[ls], width=lw, color=col),
                 marker=dict(symbol=_SYMBOL[mk], size=6, color=col))  # fmt: skip
 
@@ -55,7 +51,7 @@ def _solve_time(df: pd.DataFrame):
                 continue
             fig.add_trace(go.Box(x=s["grasp"], y=s["solve_time"] * 1e3, name=v, legendgroup=v,
                                  showlegend=c == 0, boxpoints=False, offsetgroup=v,
-                                 marker_color=_COLOURS[j % len(_COLOURS)]),
+                                 marker_color=series_colour(j)),
                           1, c + 1)  # fmt: skip
     fig.update_layout(boxmode="group", title="Solve time per method (this machine)")
     fig.update_yaxes(type="log", title_text="solve time [ms]", col=1)
@@ -81,9 +77,12 @@ def _grip_force(df: pd.DataFrame):
                     showlegend=(r, c) == (0, 0), **_style(j),
                     hovertemplate=f"{v}<br>load %{{x:.4g}} N<br>Σλ_n %{{y:.4g}} N<extra></extra>",
                 ), r + 1, c + 1)  # fmt: skip
-    fig.update_layout(height=330 * len(ms) + 80, title="Total grip force Σλ_n [N] vs load "
-                      "magnitude [N] (mean over all directions; a curve ends where its method "
-                      "first fails a direction)")
+    fig.update_layout(
+        height=330 * len(ms) + 80,
+        title="Total grip force Σλ_n [N] vs load "
+        "magnitude [N] (mean over all directions; a curve ends where its method "
+        "first fails a direction)",
+    )
     fig.update_xaxes(title_text="applied load magnitude [N]", row=len(ms))
     fig.update_yaxes(title_text="Σλ_n [N]", col=1)
     return fig

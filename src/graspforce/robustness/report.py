@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from ..io.atomic import save_figure, write_text
+from ..viz.style import GUIDE_COLOUR, criterion_colour
 from .analysis import RobustnessResult
 
 __all__ = [
@@ -107,9 +108,16 @@ def _fmt(v: object) -> str:
     return str(v)
 
 
-#: (colour, marker, line style) per criterion: distinct in colour, marker and dash.
-_CRITERION_STYLE = {"grip": ("#1f77b4", "o", "-"), "replan": ("#d62728", "s", "--")}
-_OTHER_STYLES = [("#2ca02c", "^", ":"), ("#9467bd", "D", "-."), ("#8c564b", "v", "-")]
+#: (marker, line style) per criterion, with its colour (viz.style.criterion_colour):
+#: distinct in colour, marker and dash.
+_CRITERION_MARKS = {"grip": ("o", "-"), "replan": ("s", "--")}
+_OTHER_MARKS = [("^", ":"), ("D", "-."), ("v", "-")]
+
+
+def _criterion_style(name: str, j: int) -> tuple[str, str, str]:
+    """(colour, marker, line style) of criterion ``name``, the ``j``-th of its figure."""
+    mk, ls = _CRITERION_MARKS.get(name, _OTHER_MARKS[j % len(_OTHER_MARKS)])
+    return criterion_colour(name, j), mk, ls
 
 
 def _short(text: str, n: int = 38) -> str:
@@ -138,8 +146,7 @@ def curve_figure_obj(result: RobustnessResult, method: str):
     fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 2.9 * nrow + 0.8),
                              squeeze=False, sharex=True, sharey=True)  # fmt: skip
     crits = list(dict.fromkeys(c["criterion"]))
-    styles = {k: _CRITERION_STYLE.get(k, _OTHER_STYLES[i % len(_OTHER_STYLES)])
-              for i, k in enumerate(crits)}  # fmt: skip
+    styles = {k: _criterion_style(k, i) for i, k in enumerate(crits)}
     for ax, case in zip(axes.flat, cases):
         for crit in crits:
             d = c[(c["case"] == case) & (c["criterion"] == crit)].sort_values("kappa")
@@ -151,8 +158,8 @@ def curve_figure_obj(result: RobustnessResult, method: str):
                     markevery=max(1, len(d) // 10), label=crit)  # fmt: skip
         ax.set_yscale("symlog", linthresh=1e-3, linscale=0.5)
         ax.set_ylim(0, 1.05)
-        ax.axhline(0.01, color="grey", lw=0.6)
-        ax.axhline(0.001, color="grey", lw=0.6, ls=":")
+        ax.axhline(0.01, color=GUIDE_COLOUR, lw=0.6)
+        ax.axhline(0.001, color=GUIDE_COLOUR, lw=0.6, ls=":")
         ax.set_title(_short(case), fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes.flat[len(cases) :]:
@@ -311,7 +318,7 @@ def curves_plotly(result: RobustnessResult, method: str):
         r, col = k // ncol + 1, k % ncol + 1
         for i, crit in enumerate(crits):
             d = c[(c["case"] == case) & (c["criterion"] == crit)].sort_values("kappa")
-            colour = _CRITERION_STYLE.get(crit, _OTHER_STYLES[i % len(_OTHER_STYLES)])[0]
+            colour = criterion_colour(crit, i)
             band = list(d.kappa) + list(d.kappa[::-1])
             fig.add_trace(go.Scatter(x=band, y=list(d.upper) + list(d.lower[::-1]),
                                      fill="toself", line=dict(width=0), fillcolor=colour,

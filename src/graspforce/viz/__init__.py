@@ -9,16 +9,23 @@
 
 from __future__ import annotations
 
-from .static import VIEWS, draw_problem, draw_scenario
-
 __all__ = ["VIEWS", "draw_problem", "draw_scenario", "problem_figure", "scenario_figure",
            "write_html"]  # fmt: skip
 
 
 def __getattr__(name: str):
-    # plotly is an optional extra: imported only when an HTML view is asked for
+    # matplotlib and plotly (an optional extra) are imported only when a view is asked for,
+    # so the figures elsewhere can take their colours from .style without loading either
+    if name in ("VIEWS", "draw_problem", "draw_scenario"):
+        from . import static
+
+        return getattr(static, name)
     if name in ("problem_figure", "scenario_figure", "write_html"):
         from . import html
 
         return getattr(html, name)
     raise AttributeError(f"module 'graspforce.viz' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

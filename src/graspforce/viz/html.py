@@ -26,7 +26,10 @@ from .style import (
     CONE_COLOUR,
     DIGIT_COLOURS,
     FRAME_COLOURS,
+    INK,
+    NEUTRAL_COLOUR,
     OBJECT_COLOUR,
+    PALM_FACE_COLOUR,
     arrow_scale,
     cone_outline,
 )
@@ -143,7 +146,7 @@ def _hand_traces(go, hand, q):
     traces.append(go.Mesh3d(
         x=outline[:, 0], y=outline[:, 1], z=outline[:, 2],
         i=[0] * (n - 2), j=list(range(1, n - 1)), k=list(range(2, n)),
-        color="#f2d7c4", opacity=0.5, name="palm", legendgroup="hand", hoverinfo="name",
+        color=PALM_FACE_COLOUR, opacity=0.5, name="palm", legendgroup="hand", hoverinfo="name",
         showlegend=True,
     ))  # fmt: skip
     frames = hand.frames(q)
@@ -187,7 +190,7 @@ def _contact_traces(go, problem, solution, labels, colours, frame_length, force_
     traces = {"contacts": [go.Scatter3d(
         x=(P[:, 0] * MM).tolist(), y=(P[:, 1] * MM).tolist(), z=(P[:, 2] * MM).tolist(),
         mode="markers+text",
-        marker=dict(size=6, color=colours, line=dict(color="black", width=1)),
+        marker=dict(size=6, color=colours, line=dict(color=INK, width=1)),
         text=[str(i + 1) for i in range(len(contacts))], textposition="top center",
         hovertext=hover, hoverinfo="text", name="contacts", legendgroup="contacts",
     )], "frames": [], "forces": [], "cones": []}  # fmt: skip
@@ -205,7 +208,7 @@ def _contact_traces(go, problem, solution, labels, colours, frame_length, force_
     tails = P - per_newton * f
     x, y, z = _segments_xyz(list(zip(tails, P)))
     traces["forces"].append(go.Scatter3d(
-        x=x, y=y, z=z, mode="lines", line=dict(color="black", width=6),
+        x=x, y=y, z=z, mode="lines", line=dict(color=INK, width=6),
         name=f"forces on object (largest {force_length * MM:g} mm = "
              f"{np.max(np.linalg.norm(f, axis=1)):.3g} N)",
         legendgroup="forces", hoverinfo="skip",
@@ -214,7 +217,7 @@ def _contact_traces(go, problem, solution, labels, colours, frame_length, force_
     if heads:  # arrow heads: small solid cones whose apex is the contact
         V, T = _cones_mesh([(p, fi, 0.36, 0.2 * force_length) for p, fi in heads])
         traces["forces"].append(go.Mesh3d(
-            x=V[:, 0], y=V[:, 1], z=V[:, 2], i=T[:, 0], j=T[:, 1], k=T[:, 2], color="black",
+            x=V[:, 0], y=V[:, 1], z=V[:, 2], i=T[:, 0], j=T[:, 1], k=T[:, 2], color=INK,
             name="arrow heads", legendgroup="forces", showlegend=False, hoverinfo="skip",
         ))  # fmt: skip
     V, T = _cones_mesh([(c.position, c.normal, c.mu, 0.4 * force_length) for c in contacts])
@@ -276,7 +279,7 @@ def scenario_figure(scenario, solution=None, title: str | None = None,
     links = scenario.contact_links or [("palm", "palm")] * len(scenario.contacts)
     labels = [f"{i + 1}: {d}" + ("" if d == s else f" {s} phalanx")
               for i, (d, s) in enumerate(links)]  # fmt: skip
-    colours = [DIGIT_COLOURS.get(d, "black") for d, _ in links]
+    colours = [DIGIT_COLOURS.get(d, INK) for d, _ in links]
     base = [t for t in [_object_trace(go, scenario.object)] if t is not None]
     base += _hand_traces(go, scenario.hand, scenario.q)
     ct = _contact_traces(go, scenario.problem, solution, labels, colours, frame_length,
@@ -298,11 +301,11 @@ def problem_figure(problem, solution=None, title: str | None = None,
     span = max(float(np.ptp(P, axis=0).max()), 0.02)
     fl = force_length if force_length is not None else span
     labels = [str(i + 1) for i in range(grasp.n_contacts)]
-    ct = _contact_traces(go, problem, solution, labels, ["#444444"] * grasp.n_contacts,
+    ct = _contact_traces(go, problem, solution, labels, [NEUTRAL_COLOUR] * grasp.n_contacts,
                          0.25 * span, fl, None)  # fmt: skip
     c = np.asarray(grasp.center, float) * MM
     base = [go.Scatter3d(x=[c[0]], y=[c[1]], z=[c[2]], mode="markers", name="reference point",
-                         marker=dict(symbol="x", size=5, color="black"))]  # fmt: skip
+                         marker=dict(symbol="x", size=5, color=INK))]  # fmt: skip
     return _assemble(go, base, ct, title or f"grasp with {grasp.n_contacts} contacts", solution)
 
 

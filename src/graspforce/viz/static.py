@@ -33,8 +33,15 @@ from ..objects import Box, Cylinder
 from .style import (
     CONE_COLOUR,
     DIGIT_COLOURS,
+    FOREARM_COLOUR,
     FRAME_COLOURS,
+    INK,
+    NEUTRAL_COLOUR,
     OBJECT_COLOUR,
+    OBJECT_EDGE_COLOUR,
+    PALM_EDGE_COLOUR,
+    PALM_FACE_COLOUR,
+    WARNING_COLOUR,
     arrow_scale,
     cone_outline,
 )
@@ -43,7 +50,6 @@ __all__ = ["VIEWS", "draw_problem", "draw_scenario"]
 
 #: Default camera (elevation, azimuth) [deg] per grasp.
 VIEWS = {"tip": (25.0, -150.0), "tripod": (18.0, -110.0), "cylinder": (22.0, -125.0)}
-_EDGE = "#1f4e79"
 
 
 def _draw_hand(ax, hand, q, scale_pts):
@@ -51,11 +57,13 @@ def _draw_hand(ax, hand, q, scale_pts):
     xy = palm.outline
     verts = [[(x, y, palm.surface_z) for x, y in xy]]
     ax.add_collection3d(
-        Poly3DCollection(verts, facecolor="#f2d7c4", edgecolor="#a07050", alpha=0.45, lw=1.0)
+        Poly3DCollection(
+            verts, facecolor=PALM_FACE_COLOUR, edgecolor=PALM_EDGE_COLOUR, alpha=0.45, lw=1.0
+        )
     )
     frames = hand.frames(q)
     w = frames["wrist"]  # forearm stub
-    ax.plot(*np.array([w[0][:3, 3], w[-1][:3, 3]]).T, color="#b09080", lw=6, alpha=0.4)
+    ax.plot(*np.array([w[0][:3, 3], w[-1][:3, 3]]).T, color=FOREARM_COLOUR, lw=6, alpha=0.4)
     for digit, fr in frames.items():
         if digit == "wrist":
             continue
@@ -89,7 +97,9 @@ def _draw_object(ax, obj):
                     quad.append(c[idx(*ijk)])
                 faces.append(quad)
         ax.add_collection3d(
-            Poly3DCollection(faces, facecolor=OBJECT_COLOUR, edgecolor=_EDGE, alpha=0.12, lw=1)
+            Poly3DCollection(
+                faces, facecolor=OBJECT_COLOUR, edgecolor=OBJECT_EDGE_COLOUR, alpha=0.12, lw=1
+            )
         )
     elif isinstance(obj, Cylinder):
         th = np.linspace(0, 2 * np.pi, 64)
@@ -98,15 +108,20 @@ def _draw_object(ax, obj):
                 [obj.radius * np.cos(th), obj.radius * np.sin(th), np.full_like(th, z)], 1
             )
             ring = ring @ obj.rotation.T + obj.position
-            ax.plot(*ring.T, color=_EDGE, lw=1.0, alpha=0.8)
+            ax.plot(*ring.T, color=OBJECT_EDGE_COLOUR, lw=1.0, alpha=0.8)
             ax.add_collection3d(Poly3DCollection([ring], facecolor=OBJECT_COLOUR, alpha=0.12))
         for a in np.linspace(0, 2 * np.pi, 8, endpoint=False):
             line = np.array(
                 [[obj.radius * np.cos(a), obj.radius * np.sin(a), z]
                  for z in (-obj.length / 2, obj.length / 2)]
             )  # fmt: skip
-            ax.plot(*(line @ obj.rotation.T + obj.position).T, color=_EDGE, lw=0.5, alpha=0.4)
-    ax.scatter(*obj.com, color=_EDGE, marker="x", s=30)
+            ax.plot(
+                *(line @ obj.rotation.T + obj.position).T,
+                color=OBJECT_EDGE_COLOUR,
+                lw=0.5,
+                alpha=0.4,
+            )
+    ax.scatter(*obj.com, color=OBJECT_EDGE_COLOUR, marker="x", s=30)
 
 
 def _cone(ax, p, n, mu, slant):
@@ -122,12 +137,12 @@ def _cone(ax, p, n, mu, slant):
 def _draw_contacts(ax, contacts, colours, frame_length, labels):
     for c, col, lab in zip(contacts, colours, labels):
         p = c.position
-        ax.scatter(*p, color=col, edgecolor="k", s=22, depthshade=False, zorder=5)
+        ax.scatter(*p, color=col, edgecolor=INK, s=22, depthshade=False, zorder=5)
         for k, fc in enumerate(FRAME_COLOURS):
             ax.plot(*np.array([p, p + frame_length * c.frame[:, k]]).T, color=fc, lw=1.1)
         if lab:
             q = p - 1.6 * frame_length * np.asarray(c.normal) / np.linalg.norm(c.normal)
-            ax.text(*q, lab, fontsize=7, color="k", ha="center", va="center")
+            ax.text(*q, lab, fontsize=7, color=INK, ha="center", va="center")
 
 
 def _screen_right(view) -> np.ndarray:
@@ -144,11 +159,11 @@ def _draw_forces(ax, contacts, solution, force_length, cone_slant, anchor, view)
     for c, fi in zip(contacts, f):
         v = per_newton * fi
         if np.linalg.norm(v) > 1e-9:
-            ax.quiver(*(c.position - v), *v, color="black", lw=1.6, arrow_length_ratio=0.22)
+            ax.quiver(*(c.position - v), *v, color=INK, lw=1.6, arrow_length_ratio=0.22)
         _cone(ax, c.position, c.normal, c.mu, cone_slant)
     if ref > 0:
         v = per_newton * ref * _screen_right(view)
-        ax.quiver(*anchor, *v, color="#444444", lw=2.5, arrow_length_ratio=0.25)
+        ax.quiver(*anchor, *v, color=NEUTRAL_COLOUR, lw=2.5, arrow_length_ratio=0.25)
         ax.text(*(anchor + v / 2 + [0, 0, 0.004]), f"{ref:g} N", fontsize=8, ha="center")
     return ref
 
@@ -168,7 +183,7 @@ def _finish(ax, fig, lo, hi, title, solution, legend_items, view):
         title = f"{title}: {solution.status.upper()}"
         reason = solution.info.get("reason") or "no forces hold this load"
         fig.text(0.5, 0.06, f"{solution.status}: {reason}"[:110] + " (no forces drawn)",
-                 color="#c00000", ha="center", fontsize=9, weight="bold")  # fmt: skip
+                 color=WARNING_COLOUR, ha="center", fontsize=9, weight="bold")  # fmt: skip
     ax.set_title(title, fontsize=11)
     fig.legend(handles=legend_items, loc="upper left", fontsize=7.5, framealpha=0.9,
                bbox_to_anchor=(0.01, 0.99))  # fmt: skip
@@ -179,7 +194,7 @@ def _legend(digits, forces_ref, drawn_forces):
     items += [Line2D([], [], color=c, lw=1.2, label=f"contact {a} axis")
               for a, c in zip("nto", FRAME_COLOURS)]  # fmt: skip
     if drawn_forces:
-        items.append(Line2D([], [], color="k", lw=1.6, marker=">", ms=5,
+        items.append(Line2D([], [], color=INK, lw=1.6, marker=">", ms=5,
                             label=f"force on object (ref. arrow {forces_ref:g} N)"))  # fmt: skip
         items.append(Line2D([], [], color=CONE_COLOUR, lw=0.8, label="friction cone"))
     return items
@@ -224,7 +239,7 @@ def draw_scenario(
     ax = fig.add_subplot(111, projection="3d")
     _draw_object(ax, scenario.object)
     links = scenario.contact_links or [("palm", "palm")] * len(scenario.contacts)
-    colours = [DIGIT_COLOURS.get(d, "k") for d, _ in links]
+    colours = [DIGIT_COLOURS.get(d, INK) for d, _ in links]
     labels = [str(i + 1) for i in range(len(scenario.contacts))]
     _draw_contacts(ax, scenario.contacts, colours, frame_length, labels)
     hand = scenario.hand
@@ -281,10 +296,10 @@ def draw_problem(
     pts = np.array([c.position for c in grasp.contacts] + [np.asarray(grasp.center, float)])
     span = max(float(np.ptp(pts, axis=0).max()), 0.02)
     k = span / 0.03
-    colours = ["#444444"] * grasp.n_contacts
+    colours = [NEUTRAL_COLOUR] * grasp.n_contacts
     labels = [str(i + 1) for i in range(grasp.n_contacts)]
     _draw_contacts(ax, grasp.contacts, colours, frame_length * k, labels)
-    ax.scatter(*grasp.center, color="black", marker="x", s=30)
+    ax.scatter(*grasp.center, color=INK, marker="x", s=30)
     centre = (pts.min(0) + pts.max(0)) / 2
     lo, hi = centre - span, centre + span
     ref, drawn = 0.0, solution is not None and solution.found
