@@ -57,3 +57,26 @@ def test_compiled_torque_rows_equal_the_conic_form_rows(problem):
     assert bool(packed.mi[2, BS.MI_NEVER]) == (want.never.size > 0)
     np.testing.assert_allclose(A, want.rows, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(b, want.bconst, rtol=1e-12, atol=1e-15)
+
+
+def test_a_mixed_batch_packs_each_members_own_rows():
+    """Members of several sizes, one without limits and one that can never hold, packed at
+    once (conic_form.unit_limit_rows_many): each member's rows are its own conic-form rows."""
+    items = [
+        rt_problem(6, "soft", seed=2, torsion_weight=0.3),
+        rt_problem(4, "hard", seed=5, torque_limits=False),
+        _one_sided_with_a_dead_joint(never=True),
+        rt_problem(3, "hard", seed=1),
+        _one_sided_with_a_dead_joint(never=False),
+    ]
+    packed = pack(items)
+    for i, p in enumerate(items):
+        winv = 1.0 / p.weights
+        want = _torque_rows(ConicForm(p), winv)
+        q, m = int(packed.mi[i, BS.MI_Q]), winv.size
+        assert q == want.rows.shape[0]
+        assert bool(packed.mi[i, BS.MI_NEVER]) == (want.never.size > 0)
+        A, b = np.full((q, m), np.nan), np.full(q, np.nan)
+        BS._torque_rows(i, packed.mi, packed.rflat, packed.rb, A, b, 0, m)
+        np.testing.assert_allclose(A, want.rows, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(b, want.bconst, rtol=1e-12, atol=1e-15)

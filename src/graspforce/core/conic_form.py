@@ -8,7 +8,8 @@ criterion's perturbed G', J', mu') the raw-array builders :func:`equilibrium_row
 :func:`linear_cones`, :func:`friction_cones` the form itself uses.  The interior-point
 consumers without a zero cone (the real-time kernel, ``solve_many``'s compiled set-up,
 ``barrier``) take the limit rows as unit inequalities: :func:`unit_rows` of the form's
-blocks, or at once on the arrays :func:`unit_limit_rows` (the same rows).
+blocks, or on the arrays at once :func:`unit_limit_rows` (:func:`unit_limit_rows_many` for
+a batch; the same rows).
 With x = lambda (m,) and Clarabel's convention A x + s = b, s in K, the blocks are, in this
 order (each only when it has rows):
 
@@ -46,6 +47,7 @@ too, once.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -78,6 +80,7 @@ __all__ = [
     "settings",
     "torque_rows",
     "unit_limit_rows",
+    "unit_limit_rows_many",
     "unit_rows",
 ]
 
@@ -155,30 +158,58 @@ def unit_rows(
 def unit_limit_rows(rows: LimitRows, winv: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
     """Every finite side of the limit rows (:class:`graspforce.core.actuation.LimitRows`) as a
     unit inequality a^T x <= c in x = W lambda, for the interior-point consumers without a
-    zero cone (the real-time kernel's batch set-up, ``barrier``).
+    zero cone (``barrier``; the real-time batch through :func:`unit_limit_rows_many`).
 
     The rows of :func:`torque_rows` (sign R_:,j^T lambda <= sign bound_j, +1 and the upper
     bound, -1 and the lower one) scaled as :func:`unit_rows` does: a = sign W^-1 R_:,j / n_j,
     c = sign bound_j / n_j, n_j = ||W^-1 R_:,j||_2, stacked by row j (joints, then actuators,
     then equality rows), the upper side first; an equality row (lower == upper) gives both
     sides.  A row no force moves (n_j = 0) is left out; ``never`` is True when one of them
-    asks for 0 <= c < 0 (every load is then infeasible).  Written on the arrays at once (a
-    batch calls it per member): the same rows as the blocks of :class:`ConicForm` taken
-    through :func:`unit_rows` (tests/test_batch_rows.py).
+    asks for 0 <= c < 0 (every load is then infeasible).  The same rows as the blocks of
+    :class:`ConicForm` taken through :func:`unit_rows` (tests/test_batch_rows.py).
 
     Returns (a (q, m), c (q,), never).
     """
-    X = rows.matrix * winv[:, None]  # (m, n): W^-1 R
-    n = np.sqrt(np.einsum("ij,ij->j", X, X))
-    signed = np.column_stack([rows.upper, -rows.lower])  # sign x bound of each side
+    a, c, _, never = unit_limit_rows_many([rows], [winv])
+    return a.reshape(c.size, rows.matrix.shape[0]), c, bool(never[0])
+
+
+def unit_limit_rows_many(
+    rows: Sequence[LimitRows], winvs: Sequence[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`unit_limit_rows` of n problems at once (a batch's set-up; no Python loop over
+    the rows): (a, c, q (n,), never (n,) bool), where problem i's q_i rows are a's next
+    q_i m_i entries (row-major (q_i, m_i)) and c's next q_i entries."""
+    n = len(rows)
+    ms = np.array([r.matrix.shape[0] for r in rows], dtype=np.intp)
+    ks = np.array([r.n_rows for r in rows], dtype=np.intp)
+    if not ks.sum():
+        return np.zeros(0), np.zeros(0), np.zeros(n, dtype=np.intp), np.zeros(n, dtype=bool)
+    sizes = ms * ks
+    R = np.concatenate([r.matrix.ravel() for r in rows])  # problem i: R_i (m_i, k_i) row-major
+    winv = np.concatenate([np.asarray(w, dtype=float) for w in winvs])
+    off, v0, k0 = (np.concatenate([[0], np.cumsum(x)[:-1]]) for x in (sizes, ms, ks))
+    owner = np.repeat(np.arange(n), sizes)  # the problem of each entry of R
+    local = np.arange(R.size) - off[owner]
+    col = k0[owner] + local % ks[owner]  # entry (v, j) of R_i: stacked limit row k0_i + j
+    X = R * winv[v0[owner] + local // ks[owner]]  # W^-1 R
+    norm = np.sqrt(np.bincount(col, X * X, minlength=int(ks.sum())))
+    upper = np.concatenate([r.upper for r in rows])
+    lower = np.concatenate([r.lower for r in rows])
+    signed = np.column_stack([upper, -lower])  # sign x bound of each side
     j, side = np.nonzero(np.isfinite(signed))  # row-major: by row, the upper side first
-    c, nj = signed[j, side], n[j]
+    c, nj = signed[j, side], norm[j]
+    problem = np.repeat(np.arange(n), ks)[j]
     live = nj > 0.0
-    never = bool(np.any(c[~live] < 0.0))
-    if not live.all():
-        j, side, c, nj = j[live], side[live], c[live], nj[live]
-    a = X[:, j].T * ((1.0 - 2.0 * side) / nj)[:, None]
-    return a, c / nj, never
+    never = np.bincount(problem[~live & (c < 0.0)], minlength=n) > 0
+    j, side, c, nj, problem = j[live], side[live], c[live], nj[live], problem[live]
+    # row r of the answer: the m entries of its column in X (stride k), times sign / n_j
+    width = ms[problem]
+    row = np.repeat(np.arange(j.size), width)
+    step = np.arange(row.size) - np.repeat(np.cumsum(width) - width, width)
+    src = off[problem][row] + step * ks[problem][row] + (j - k0[problem])[row]
+    a = X[src] * ((1.0 - 2.0 * side) / nj)[row]
+    return a, c / nj, np.bincount(problem, minlength=n), never
 
 
 def normal_selector(normal_index: np.ndarray, contacts: np.ndarray, m: int) -> sparse.csr_matrix:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.conic_form import unit_limit_rows
+from ..core.conic_form import unit_limit_rows_many
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 from ..errors import InputError
@@ -91,10 +91,10 @@ def _grasp_contacts(grasps: list[Grasp]):
 def _problem_parts(problems: list[ForceProblem]):
     """Per-contact rows, soft flags, G, J, limits and torque rows of the ForceProblem members.
 
-    The torque rows are the conic form's (:func:`graspforce.core.conic_form.unit_limit_rows`
-    on ``p.limit_rows``: the joints, and an actuation's actuator and equality rows, an
+    The torque rows are the conic form's (:func:`graspforce.core.conic_form.unit_limit_rows_many`
+    on each ``p.limit_rows``: the joints, and an actuation's actuator and equality rows, an
     equality row as its pair), in x = W lambda, as RealtimeSolver takes them."""
-    cds, softs, gs, js, tls, rs, rbs, info = [], [], [], [], [], [], [], []
+    cds, softs, gs, js, tls, lims, winvs, info = [], [], [], [], [], [], [], []
     for p in problems:
         soft = np.array([md.soft for md in p.models])
         cd = np.zeros((p.n_contacts, B.CD))
@@ -106,16 +106,17 @@ def _problem_parts(problems: list[ForceProblem]):
         gs.append(p.G.ravel())
         rows = p.limit_rows  # the kernel's "torque rows": joints, actuators, equalities
         k = rows.n_rows
-        q, never = 0, False
         if k:
             js.append(rows.matrix.ravel())
             tls.append(np.column_stack([rows.lower, rows.upper]))
-            a, c, never = unit_limit_rows(rows, 1.0 / p.weights)
-            rs.append(a.ravel())
-            rbs.append(c)
-            q = c.size
-        info.append((p.n_contacts, p.G.size, k, q, int(never), p.torsion_weight))
-    return cds, softs, gs, js, tls, rs, rbs, info
+            lims.append(rows)
+            winvs.append(1.0 / p.weights)
+        info.append((p.n_contacts, p.G.size, k, p.torsion_weight))
+    rflat, rb, q, never = unit_limit_rows_many(lims, winvs)
+    with_rows = np.array([k > 0 for _, _, k, _ in info], dtype=bool)
+    q_all, never_all = np.zeros(len(problems), dtype=np.intp), np.zeros(len(problems), bool)
+    q_all[with_rows], never_all[with_rows] = q, never
+    return cds, softs, gs, js, tls, (rflat, rb, q_all, never_all), info
 
 
 def _templates(keys: np.ndarray):
@@ -155,8 +156,9 @@ def pack(items: list) -> Packed:
     gflat, jflat, tlim = np.zeros(0), np.zeros(0), np.zeros((0, 2))
     rflat, rb = np.zeros(0), np.zeros(0)
     if pi:
-        cds, softs, gs, js, tls, rs, rbs, info = _problem_parts([items[i] for i in pi])
-        nc_p, gsize, k_p, q_p, never_p, tw = (np.array(col) for col in zip(*info))
+        cds, softs, gs, js, tls, torque, info = _problem_parts([items[i] for i in pi])
+        rflat, rb, q_p, never_p = torque
+        nc_p, gsize, k_p, tw = (np.array(col) for col in zip(*info))
         cstart = nct + np.concatenate([[0], np.cumsum(nc_p)])
         mi[pi, B.MI_C0], mi[pi, B.MI_C1] = cstart[:-1], cstart[1:]
         mi[pi, B.MI_TYPE] = B.PROBLEM
@@ -173,7 +175,6 @@ def pack(items: list) -> Packed:
         gflat = np.concatenate(gs)
         if js:
             jflat, tlim = np.concatenate(js), np.concatenate(tls)
-            rflat, rb = np.concatenate(rs), np.concatenate(rbs)
     cd = np.concatenate(cd_parts) if len(cd_parts) > 1 else cd_parts[0]
     kind = np.concatenate(soft_parts).astype(np.int64)
     ncs = mi[:, B.MI_C1] - mi[:, B.MI_C0]
