@@ -5,9 +5,13 @@ the closure margin, the real-time kernel, the robustness grip criterion) takes i
 here: a :class:`ConicForm` of a ForceProblem, or (for data that change per sample, the grip
 criterion's perturbed G', J', mu') the raw-array builders :func:`equilibrium_rows`,
 :func:`torque_rows`, :func:`normal_selector`, :func:`friction_rows` and the cone lists
-:func:`linear_cones`, :func:`friction_cones` the form itself uses.  With x = lambda (m,)
-and Clarabel's convention A x + s = b, s in K, the blocks are, in this order (each only when
-it has rows):
+:func:`linear_cones`, :func:`friction_cones` the form itself uses.  The interior-point
+consumers without a zero cone (the real-time kernel, ``solve_many``'s compiled set-up,
+``barrier``) take the limit rows as unit inequalities: :func:`unit_rows` of the form's
+blocks, or on the arrays at once :func:`unit_limit_rows` (:func:`unit_limit_rows_many` for
+a batch; the same rows).
+With x = lambda (m,) and Clarabel's convention A x + s = b, s in K, the blocks are, in this
+order (each only when it has rows):
 
     equilibrium    G lambda + s = -g           s in {0}^6                   [N, N m]
     equality       J_N^T lambda + s = N^T tau_0  s in {0}  (actuation: the torques the
@@ -43,6 +47,7 @@ too, once.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -53,6 +58,7 @@ from scipy import sparse
 from .status import Status
 
 if TYPE_CHECKING:
+    from .actuation import LimitRows
     from .problem import ForceProblem
 
 __all__ = [
@@ -73,6 +79,9 @@ __all__ = [
     "normal_selector",
     "settings",
     "torque_rows",
+    "unit_limit_rows",
+    "unit_limit_rows_many",
+    "unit_rows",
 ]
 
 
@@ -126,6 +135,81 @@ def torque_rows(
     lim = limit[joints]
     scale = np.where(scale > 0, scale, np.maximum(np.abs(lim), 1.0 * (lim == 0)))
     return sign * cols.T / scale[:, None], sign * lim / scale, scale
+
+
+def unit_rows(
+    A: np.ndarray, b: np.ndarray, winv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Rows A lambda <= b as unit rows a^T x <= c in the scaled variables x = W lambda:
+    a = W^-1 A_r / n_r, c = b_r / n_r, n_r = ||W^-1 A_r||_2 (unit rows keep an interior-point
+    method's Hessian well scaled).  A row with n_r = 0 reads 0 <= b_r: it is dropped (always
+    true, or, when b_r < 0, never: the caller's ``live`` mask tells which).
+
+    Returns (a (q', m), c (q',), n (q',), live (q,) bool) over the q' rows with n_r > 0.
+    """
+    X = np.asarray(A, dtype=float) * winv
+    n = np.sqrt(np.einsum("ij,ij->i", X, X))
+    live = n > 0.0
+    if live.all():  # the usual case: no copies
+        return X / n[:, None], b / n, n, live
+    return X[live] / n[live, None], b[live] / n[live], n[live], live
+
+
+def unit_limit_rows(rows: LimitRows, winv: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Every finite side of the limit rows (:class:`graspforce.core.actuation.LimitRows`) as a
+    unit inequality a^T x <= c in x = W lambda, for the interior-point consumers without a
+    zero cone (``barrier``; the real-time batch through :func:`unit_limit_rows_many`).
+
+    The rows of :func:`torque_rows` (sign R_:,j^T lambda <= sign bound_j, +1 and the upper
+    bound, -1 and the lower one) scaled as :func:`unit_rows` does: a = sign W^-1 R_:,j / n_j,
+    c = sign bound_j / n_j, n_j = ||W^-1 R_:,j||_2, stacked by row j (joints, then actuators,
+    then equality rows), the upper side first; an equality row (lower == upper) gives both
+    sides.  A row no force moves (n_j = 0) is left out; ``never`` is True when one of them
+    asks for 0 <= c < 0 (every load is then infeasible).  The same rows as the blocks of
+    :class:`ConicForm` taken through :func:`unit_rows` (tests/test_batch_rows.py).
+
+    Returns (a (q, m), c (q,), never).
+    """
+    a, c, _, never = unit_limit_rows_many([rows], [winv])
+    return a.reshape(c.size, rows.matrix.shape[0]), c, bool(never[0])
+
+
+def unit_limit_rows_many(
+    rows: Sequence[LimitRows], winvs: Sequence[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`unit_limit_rows` of n problems at once (a batch's set-up; no Python loop over
+    the rows): (a, c, q (n,), never (n,) bool), where problem i's q_i rows are a's next
+    q_i m_i entries (row-major (q_i, m_i)) and c's next q_i entries."""
+    n = len(rows)
+    ms = np.array([r.matrix.shape[0] for r in rows], dtype=np.intp)
+    ks = np.array([r.n_rows for r in rows], dtype=np.intp)
+    if not ks.sum():
+        return np.zeros(0), np.zeros(0), np.zeros(n, dtype=np.intp), np.zeros(n, dtype=bool)
+    sizes = ms * ks
+    R = np.concatenate([r.matrix.ravel() for r in rows])  # problem i: R_i (m_i, k_i) row-major
+    winv = np.concatenate([np.asarray(w, dtype=float) for w in winvs])
+    off, v0, k0 = (np.concatenate([[0], np.cumsum(x)[:-1]]) for x in (sizes, ms, ks))
+    owner = np.repeat(np.arange(n), sizes)  # the problem of each entry of R
+    local = np.arange(R.size) - off[owner]
+    col = k0[owner] + local % ks[owner]  # entry (v, j) of R_i: stacked limit row k0_i + j
+    X = R * winv[v0[owner] + local // ks[owner]]  # W^-1 R
+    norm = np.sqrt(np.bincount(col, X * X, minlength=int(ks.sum())))
+    upper = np.concatenate([r.upper for r in rows])
+    lower = np.concatenate([r.lower for r in rows])
+    signed = np.column_stack([upper, -lower])  # sign x bound of each side
+    j, side = np.nonzero(np.isfinite(signed))  # row-major: by row, the upper side first
+    c, nj = signed[j, side], norm[j]
+    problem = np.repeat(np.arange(n), ks)[j]
+    live = nj > 0.0
+    never = np.bincount(problem[~live & (c < 0.0)], minlength=n) > 0
+    j, side, c, nj, problem = j[live], side[live], c[live], nj[live], problem[live]
+    # row r of the answer: the m entries of its column in X (stride k), times sign / n_j
+    width = ms[problem]
+    row = np.repeat(np.arange(j.size), width)
+    step = np.arange(row.size) - np.repeat(np.cumsum(width) - width, width)
+    src = off[problem][row] + step * ks[problem][row] + (j - k0[problem])[row]
+    a = X[src] * ((1.0 - 2.0 * side) / nj)[row]
+    return a, c / nj, np.bincount(problem, minlength=n), never
 
 
 def normal_selector(normal_index: np.ndarray, contacts: np.ndarray, m: int) -> sparse.csr_matrix:
