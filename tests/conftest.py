@@ -6,6 +6,9 @@ import os
 # one BLAS thread for tiny matrices (see graspforce.threads); set before numpy loads it
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MPLBACKEND", "Agg")
+# compile numba kernels in-process (graspforce.compiling): no background compiles, so what a
+# test sees does not depend on timing (tests/test_compiling.py tests the background mode)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 import matplotlib
 import numpy as np

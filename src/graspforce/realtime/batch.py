@@ -10,6 +10,12 @@ cold-started dual Newton solve of :mod:`graspforce.realtime.kernel` with its exa
 certificates and its compiled exact-constraint check: the answer ``socp`` gives for the
 member (objective ||lambda||^2).  A member whose fast path fails (no convergence, check
 failed, undecided) is solved again by ``socp`` (counted in ``fallback``).
+
+First use: when numba's cache does not hold the batch kernel yet (its compile takes minutes
+of CPU after an install), :data:`COMPILED` starts one background compile
+(:mod:`graspforce.compiling`) and every member is answered by ``socp`` meanwhile (the same
+optimum; ``fallback`` True, ``BatchResult.kernel`` says why); a later call, once the cache
+holds the kernel, runs it.  ``GRASPFORCE_COMPILE=sync`` compiles in-process instead.
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from itertools import pairwise
 import numba
 import numpy as np
 
+from ..compiling import Target
 from ..core.checks import check_matrix, check_vector
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
@@ -48,6 +55,11 @@ _MIN_CHUNK = 32
 #: members packed at once (the next block is packed while this one solves)
 _BLOCK = 2048
 _POOL: tuple[tuple[int, int], ThreadPoolExecutor] | None = None
+#: the compiled function solve_many calls (see graspforce.compiling: first use)
+COMPILED = Target(
+    "batch", "batch kernel of gf.solve_many", lambda: (solve_chunk,),
+    "graspforce.realtime.warmup:warm_batch",
+)  # fmt: skip
 
 
 @dataclass
@@ -58,6 +70,8 @@ class BatchResult:
     [N^2] (NaN without an answer); forces : list of (m_i,) stacked contact forces in contact
     frames [N, N m] (NaN without an answer); iterations : (n,) Newton iterations;
     fallback : (n,) True where the member was solved again by ``socp``.
+    kernel : None when the compiled kernel ran; else why ``socp`` answered every member
+        (the kernel was compiling in the background).
     """
 
     status: np.ndarray
@@ -67,6 +81,7 @@ class BatchResult:
     fallback: np.ndarray
     problems: list = field(repr=False)
     wrenches: np.ndarray = field(repr=False)
+    kernel: str | None = None
 
     @property
     def found(self) -> np.ndarray:
@@ -95,6 +110,8 @@ class BatchResult:
                 iterations=int(self.iterations[i]),
                 info={"fallback": bool(self.fallback[i]), "batch": True},
             )
+            if self.kernel is not None:
+                sol.info["kernel"] = self.kernel
             if sol.found:
                 sol.__dict__["_make_certificate"] = partial(Certificate.from_primal, p, g, lam)
             elif sol.status == Status.INFEASIBLE:
@@ -152,16 +169,22 @@ def solve_many(
     n = len(items)
     gs = _wrenches(wrenches, n)
     out = _Answers(n)
+    kernel = None
     if method == "realtime":
         for i, it in enumerate(items):
             if isinstance(it, ForceProblem):
                 check_problem(i, it)
-        _fast_path(items, gs, max_iter, out)
+        if COMPILED.ready():
+            _fast_path(items, gs, max_iter, out)
+        else:  # the kernel compiles in the background: socp, the same optimum, answers now
+            kernel = COMPILED.note() + "; socp answered every member (the same optimum)"
+            out.one_by_one(items, range(n), gs, "socp", redo=True)
     else:
         out.one_by_one(items, range(n), gs, method, redo=False)
     return BatchResult(
-        out.status.astype(str), out.objective, out.forces, out.iterations, out.fallback, items, gs
-    )
+        out.status.astype(str), out.objective, out.forces, out.iterations, out.fallback, items, gs,
+        kernel,
+    )  # fmt: skip
 
 
 class _Answers:

@@ -9,6 +9,13 @@ answer.  When the fast path does not converge or
 its answer fails the exact-constraint check, the solver falls back to ``socp`` and records it
 (``info["fallback"] = True``, ``stats["fallback"]``).  Every answer's ``certificate`` (kernel
 duals; the Farkas ray when infeasible) is built on first access (:mod:`.certificate`).
+
+First use: when numba's cache does not hold the kernel yet, the solver does not wait for
+numba to compile it (a minute or more after an install): :data:`COMPILED` starts one
+background compile (:mod:`graspforce.compiling`) and the solves answer with ``socp``, the
+same problem's same certified optimum, flagged ``info["kernel"]`` and counted in
+``stats["compiling"]``; once the cache holds the kernel the next solve loads it (about a
+second) and runs it.  ``GRASPFORCE_COMPILE=sync`` compiles in-process instead.
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..compiling import Target, forced
 from ..core.checks import check_int, check_matrix, check_vector
 from ..core.conic_form import ConicForm
 from ..core.problem import ForceProblem
@@ -31,7 +39,16 @@ from . import kernel as K
 from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
 from .notice import compile_notice
 
-__all__ = ["RealtimeSolver"]
+__all__ = ["COMPILED", "RealtimeSolver"]
+
+#: the compiled functions RealtimeSolver calls (see graspforce.compiling: first use)
+COMPILED = Target(
+    "realtime",
+    "real-time kernel",
+    lambda: (K.solve_one, pick_ray),
+    "graspforce.realtime.warmup:warm_solver",
+)
+_COMPILING_REASON = "; socp answered (the same optimum)"
 
 _REASON = {
     K.INFEASIBLE: "exact Farkas certificate: a dual ray v = (y, nu >= 0) with b^T v > 0 whose "
@@ -215,7 +232,9 @@ class RealtimeSolver:
 
     Attributes
     ----------
-    stats : dict with counters "solves", "fallback", "infeasible".
+    stats : dict with counters "solves", "fallback" (answered by ``socp``), "infeasible",
+        "compiling" (answered by ``socp`` while the kernel compiled in the background; also
+        counted in "fallback").
     """
 
     def __init__(self, problem: ForceProblem, max_iter: int = MAX_ITER, fallback: bool = True):
@@ -239,7 +258,7 @@ class RealtimeSolver:
         self.problem = p
         self.max_iter = int(max_iter)
         self.fallback = bool(fallback)
-        self.stats = {"solves": 0, "fallback": 0, "infeasible": 0}
+        self.stats = {"solves": 0, "fallback": 0, "infeasible": 0, "compiling": 0}
         self._refs = {name: getattr(p, name) for name in _WATCHED}
         self._snap = {n: None if a is None else a.copy() for n, a in self._refs.items()}
         self._scalars = (p.torsion_weight, p.friction_safety, p.models)
@@ -251,7 +270,10 @@ class RealtimeSolver:
         self._info = np.zeros(4)
         self._out_shape = (p.n_vars,)
         self._kargs = (self._cf, self._ci, self._wf, self._wi)
-        self._warm_up()
+        # True while numba compiles the kernel elsewhere (socp answers; see _kernel_now)
+        self._pending = not COMPILED.ready()
+        if not self._pending:
+            self._warm_up()
 
     # ---------------------------------------------------------------------- set-up
     def _build(self, form: ConicForm) -> None:
@@ -338,6 +360,44 @@ class RealtimeSolver:
             self._run_once(g, lam)
         self.reset()
 
+    def _kernel_now(self) -> bool:
+        """While pending: whether the kernel can run now (then it is loaded: ~1 s once)."""
+        if not COMPILED.ready():
+            return False
+        self._warm_up()
+        self._pending = False
+        return True
+
+    def load_kernel(self) -> None:
+        """Load the compiled kernel now, compiling it in this process if numba's cache does
+        not hold it (waits; for uses that need the kernel itself, e.g. its multipliers)."""
+        if self._pending:
+            with forced("sync"):
+                self._kernel_now()
+
+    @property
+    def kernel_ready(self) -> bool:
+        """Whether solves run the compiled kernel (False: ``socp`` answers while it compiles)."""
+        return not self._pending or self._kernel_now()
+
+    def _while_compiling(self, g: np.ndarray) -> Solution:
+        """``socp``'s answer for g, flagged, while the kernel compiles in the background."""
+        if not np.all(np.isfinite(g)):
+            raise InputError(f"wrench must contain only finite numbers, got {g.tolist()!r}")
+        from ..solvers.registry import solve  # cached socp solver (the registry's bounded map)
+
+        start = time.perf_counter()
+        sol = solve(self.problem, g, "socp")
+        sol.method = "realtime"
+        sol.solve_time = time.perf_counter() - start
+        sol.info["fallback"] = True
+        sol.info["kernel"] = COMPILED.note() + _COMPILING_REASON
+        for key in ("solves", "fallback", "compiling"):
+            self.stats[key] += 1
+        if sol.status == Status.INFEASIBLE:
+            self.stats["infeasible"] += 1
+        return sol
+
     def _run_once(self, g: np.ndarray, lam: np.ndarray) -> None:
         K.solve_one(g, self._cf, self._ci, self._wf, self._wi, lam, self.max_iter, self._info)
         ray = np.empty(self._w.size)
@@ -386,7 +446,13 @@ class RealtimeSolver:
     def multipliers(self) -> np.ndarray:
         """Copy of the dual state w = (y, nu) (rank + n_torque_rows,) of the last solve: the
         equilibrium multipliers in the kernel's orthonormal basis, then the torque rows' nu >= 0
-        (the next solve's warm start)."""
+        (the next solve's warm start).  Only the kernel has them: while it compiles in the
+        background (``kernel_ready`` False) this raises; :meth:`load_kernel` waits for it."""
+        if self._pending and not self._kernel_now():
+            raise InputError(
+                "the real-time kernel is still compiling in the background (socp answered the "
+                "last solve, so there are no kernel multipliers); call load_kernel() first"
+            )
         return self._w.copy()
 
     def warm_start(self, multipliers: object) -> None:
@@ -479,6 +545,10 @@ class RealtimeSolver:
             raise DimensionError(
                 f"out must be a contiguous float64 array of shape ({self.problem.n_vars},)"
             )
+        if self._pending and not self._kernel_now():
+            sol = self._while_compiling(np.array(g, dtype=float))
+            out[:] = sol.lam
+            return int(STATUS_CODE[sol.status])
         cf, ci, wf, wi = self._kargs
         code = _solve_one(g, cf, ci, wf, wi, out, self.max_iter, self._info)
         self.stats["solves"] += 1
@@ -501,6 +571,8 @@ class RealtimeSolver:
             g = wrench.copy()  # the Solution keeps its own load
         else:
             g = np.array(self._wrench(wrench), dtype=float)
+        if self._pending and not self._kernel_now():
+            return self._while_compiling(g)
         start = time.perf_counter()
         lam = np.empty(self.problem.n_vars)
         code = K.solve_one(
@@ -518,6 +590,8 @@ class RealtimeSolver:
         """
         self._check_unchanged()
         gs = np.ascontiguousarray(check_matrix(_LOADS, wrenches, (None, 6)))
+        if self._pending and not self._kernel_now():
+            return [self._while_compiling(g.copy()) for g in gs]
         n = gs.shape[0]
         lams = np.empty((n, self.problem.n_vars))
         start = time.perf_counter()

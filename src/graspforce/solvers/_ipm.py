@@ -54,7 +54,36 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PHASE1_EPS", "ConeNLP", "IPMResult", "interior_point"]
+from ..compiling import Target
+
+__all__ = ["COMPILED", "PHASE1_EPS", "ConeNLP", "IPMResult", "interior_point"]
+
+
+def _dispatchers() -> tuple:
+    from ._ipm_kernel import newton_loop  # numba: only when the loop is needed
+
+    return (newton_loop,)
+
+
+#: the compiled loop (see graspforce.compiling: while numba compiles it in the background,
+#: the same loop runs interpreted, ~0.2 s per solve of the paper's cylinder grasp)
+COMPILED = Target(
+    "nonlinear",
+    "nonlinear method's interior-point loop",
+    _dispatchers,
+    "graspforce.solvers._ipm_kernel:ensure_compiled",
+)
+
+
+def _loop():
+    """(the Newton loop to run, None) when compiled (or to be compiled here); else (the same
+    loop interpreted, why) while numba compiles it in the background."""
+    from . import _ipm_kernel
+
+    if COMPILED.ready():
+        return _ipm_kernel.newton_loop, None
+    return _ipm_kernel.interpreted_loop(), COMPILED.note() + "; the same loop ran interpreted"
+
 
 #: the smoothing (scaled units) of the first phase-1 attempt: on cones this much rounder at
 #: the apex phase 1 takes longer steps (measured on the paper's cylinder: 5-8 instead of
@@ -76,6 +105,8 @@ class IPMResult:
     converged: bool
     message: str
     t: float = float("nan")
+    #: None: the compiled loop ran; else why it ran interpreted (compiling in the background)
+    kernel: str | None = None
 
 
 class ConeNLP:
@@ -146,9 +177,11 @@ def _newton_loop(
     eps: float,
     tol: float,
     max_iter: int,
+    loop=None,
 ) -> tuple[np.ndarray, float | None, np.ndarray, int, str]:
     """The feasible primal-dual method (Boyd & Vandenberghe 2004, sec. 11.7) from a strictly
-    feasible point, run by the compiled loop of solvers/_ipm_kernel.py.
+    feasible point, run by the compiled loop of solvers/_ipm_kernel.py (``loop``: the one
+    :func:`_loop` picks; interpreted while numba compiles it in the background).
 
     Phase 1 (``t`` a float): minimise t s.t. h(gamma) + t >= 0, stopped as soon as t < 0
     (gamma is then strictly feasible) or at convergence (t* >= 0: no interior point).
@@ -158,10 +191,11 @@ def _newton_loop(
     """
     # imported here: numba loads only when method="nonlinear" runs (import graspforce stays
     # light, tests/test_registry.py)
-    from ._ipm_kernel import CODES, newton_loop
+    from ._ipm_kernel import CODES
 
+    loop = _loop()[0] if loop is None else loop
     phase1 = t is not None
-    g, t_end, z, iters, code = newton_loop(
+    g, t_end, z, iters, code = loop(
         nlp.B, np.ascontiguousarray(x0, dtype=float), nlp.normal, nlp.tan_ptr, nlp.tan_idx,
         nlp.LN, np.ascontiguousarray(lb, dtype=float), nlp.Q2, 2.0 * q,
         np.ascontiguousarray(gamma, dtype=float), float(t) if phase1 else 0.0, phase1,
@@ -178,6 +212,7 @@ def _phase1(
     eps: float,
     tol: float,
     max_iter: int,
+    loop=None,
 ) -> tuple[np.ndarray | None, float, np.ndarray, int, str]:
     """Phase 1 at smoothing ``eps`` from gamma = 0: (strictly feasible gamma or None, the
     last t, z, iterations, the verdict when None: "infeasible" or "phase 1: ...")."""
@@ -185,7 +220,7 @@ def _phase1(
     h0 = nlp.h(np.zeros(nlp.d), x0, lb, eps)[0]
     t0 = float(max(0.0, -h0.min())) + 1.0
     gamma, t_end, z, iters, msg = _newton_loop(
-        nlp, np.zeros(nlp.d), t0, np.full(k, 1.0 / k), x0, q, lb, eps, tol, max_iter
+        nlp, np.zeros(nlp.d), t0, np.full(k, 1.0 / k), x0, q, lb, eps, tol, max_iter, loop
     )
     if msg == "feasible" or (msg == "converged" and t_end < 0.0):
         return gamma, t_end, z, iters, msg
@@ -206,8 +241,10 @@ def interior_point(
 
     ``converged`` True with message "converged": a KKT point of the smoothed NLP (dual
     residual and gap h^T z below ``tol``); message "infeasible": phase 1 converged with
-    t* > 0 (``t`` then holds t*, the least uniform violation, scaled units).
+    t* > 0 (``t`` then holds t*, the least uniform violation, scaled units).  ``kernel``
+    says when the loop ran interpreted (numba compiling it in the background).
     """
+    loop, note = _loop()
     k = nlp.nc + lb.size
     gamma = np.zeros(nlp.d)
     iters = 0
@@ -217,17 +254,17 @@ def interior_point(
         # inside the eps-smoothed one, so their strictly feasible point is one for eps too
         start = None
         if PHASE1_EPS > eps:
-            start, t_end, _, iters, _ = _phase1(nlp, x0, q, lb, PHASE1_EPS, tol, max_iter)
+            start, t_end, _, iters, _ = _phase1(nlp, x0, q, lb, PHASE1_EPS, tol, max_iter, loop)
             if start is not None and not np.all(nlp.h(start, x0, lb, eps)[0] > 0.0):
                 start = None  # (cannot happen in exact arithmetic; rounding: decide at eps)
         if start is None:  # the coarse cones hold no interior point: phase 1 at eps decides
-            start, t_end, z, it1, bad = _phase1(nlp, x0, q, lb, eps, tol, max_iter)
+            start, t_end, z, it1, bad = _phase1(nlp, x0, q, lb, eps, tol, max_iter, loop)
             iters += it1
             if start is None:
-                return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end)
+                return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end, note)
         gamma = start
     gamma, _, z, it2, msg = _newton_loop(
-        nlp, gamma, None, np.full(k, 1.0), x0, q, lb, eps, tol, max_iter
+        nlp, gamma, None, np.full(k, 1.0), x0, q, lb, eps, tol, max_iter, loop
     )
     hv = nlp.h(gamma, x0, lb, eps)[0]
-    return IPMResult(gamma, hv, z, iters + it2, msg == "converged", msg, t_end)
+    return IPMResult(gamma, hv, z, iters + it2, msg == "converged", msg, t_end, note)

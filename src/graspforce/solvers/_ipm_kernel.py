@@ -18,11 +18,13 @@ from __future__ import annotations
 import math
 import sys
 import threading
+import types
+from functools import cache
 
 import numpy as np
 from numba import njit
 
-__all__ = ["CODES", "ensure_compiled", "newton_loop"]
+__all__ = ["CODES", "ensure_compiled", "interpreted_loop", "newton_loop"]
 
 #: the kernel's return codes, as the messages of solvers/_ipm.py
 CODES = ("converged", "feasible", "iteration limit", "line search failed", "singular Newton system")
@@ -151,9 +153,7 @@ def _cone_step(B, x0, normal, tptr, tidx, gamma, dg, shift, dshift, eps):
 
 
 @njit(cache=True)
-def newton_loop(
-    B, x0, normal, tptr, tidx, LN, lb, Q2, q2, gamma, t, phase1, z, eps, tol, max_iter
-):
+def newton_loop(B, x0, normal, tptr, tidx, LN, lb, Q2, q2, gamma, t, phase1, z, eps, tol, max_iter):
     """The primal-dual loop of solvers/_ipm.py from a strictly feasible (gamma, t), z > 0.
 
     Returns (gamma (n,), t, z, iterations, code): code indexes :data:`CODES`.
@@ -235,6 +235,26 @@ def newton_loop(
         r, rt = rt, r
         a_prev = a
     return g, t, z, max_iter, _LIMIT
+
+
+@cache
+def interpreted_loop():
+    """:func:`newton_loop` as plain Python (the same source, numpy for numba's arithmetic),
+    for the time numba compiles it in the background (graspforce.compiling): ~10x slower,
+    ~0.2 s per solve of the paper's cylinder grasp.  Floating-point warnings are silenced,
+    as compiled code raises none (every division is guarded by the loop's own tests)."""
+    scope = dict(globals())
+    for name, obj in globals().items():
+        py = getattr(obj, "py_func", None)  # a numba dispatcher's Python function
+        if py is not None:
+            scope[name] = types.FunctionType(py.__code__, scope, name, py.__defaults__)
+    loop = scope["newton_loop"]
+
+    def run(*args):
+        with np.errstate(all="ignore"):
+            return loop(*args)
+
+    return run
 
 
 #: seconds the first load of the compiled loop may take before a notice is printed (loading

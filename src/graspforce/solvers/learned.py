@@ -109,6 +109,7 @@ class LearnedSolver:
             raise InputError(f"hidden must be positive layer sizes, got {hidden!r}")
         self.max_iter, self.seed, self.solver = int(max_iter), int(seed), solver
         self.realtime = RealtimeSolver(problem)
+        self.realtime.load_kernel()  # the labels are the kernel's multipliers: wait for it
         self._layer = RnnSolver(problem)  # the dual's output layer x(w), same rows as the kernel
         if self._layer.A.shape[0] != self.realtime.rank + self.realtime.n_torque_rows:
             raise RuntimeError("learned: dual layout differs from the realtime kernel's")

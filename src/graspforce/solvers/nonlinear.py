@@ -269,9 +269,12 @@ class NonlinearSolver(MethodSolver):
         self._nlp = ConeNLP(self._B, self._ni, owner, self._Q, self._LN) if self._d else None
         self._farkas = FarkasRay(p)  # the infeasibility certificate, set up on first use
         if algorithm == "interior-point" and self.polish:
-            from ._ipm_kernel import ensure_compiled  # numba: only when nonlinear is used
+            from ._ipm import COMPILED
 
-            ensure_compiled()  # set-up, not the first solve, loads the compiled loop
+            if COMPILED.ready():  # else it compiles in the background (runs interpreted)
+                from ._ipm_kernel import ensure_compiled  # numba: only when nonlinear is used
+
+                ensure_compiled()  # set-up, not the first solve, loads the compiled loop
 
     # ------------------------------------------------------------------ pieces
     def _particular(self, g: np.ndarray) -> np.ndarray | None:
@@ -440,6 +443,8 @@ class NonlinearSolver(MethodSolver):
         total = 0
         for attempt, eps in enumerate(_IPM_EPS):
             res = interior_point(self._nlp, x0, q, lb, eps, tol=_IPM_TOL, max_iter=_IPM_MAX_ITER)
+            if res.kernel is not None:
+                info["kernel"] = res.kernel
             total += res.iterations
             info.update(
                 formulation=f"hyperbolic inner smoothing, eps = {eps:g} s",
