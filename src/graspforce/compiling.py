@@ -11,8 +11,9 @@ compiles it into the cache; the caller answers now another way (the real-time pa
 asks again: every :data:`CHECK_EVERY` seconds at most, it looks whether that process has
 finished, and once the cache holds the kernel it says True and the caller loads it.
 
-The background process takes an exclusive lock (``graspforce-<target>.lock`` next to
-numba's cache files), so concurrent processes start at most one compile per target, and
+The process that starts the compile takes an exclusive lock (``graspforce-<target>.lock``
+next to numba's cache files) that the background process inherits and holds until it ends,
+so concurrent processes start at most one compile per target, and
 it runs in its own session, so it survives the exit of the process that started it (the
 next run is then warm).  Its output goes to ``graspforce-<target>.log`` in the same folder.
 
@@ -50,8 +51,6 @@ ENV = "GRASPFORCE_COMPILE"
 MODES = ("background", "sync", "off")
 #: seconds between two looks at a running background compile (a look costs ~20 us)
 CHECK_EVERY = 0.5
-#: exit code of a background process that found another one compiling the same target
-BUSY = 3
 _override: list[str] = []
 
 
@@ -172,13 +171,8 @@ class Target:
     def _running(self) -> bool:
         """Whether the background compile still runs (it may be another process's)."""
         if self._proc is not None:
-            code = self._proc.poll()
-            if code is None:
-                return True
-            self._proc = None
-            if code != BUSY:
-                return False
-        holder = _holder(self._lock)  # another process's compile, or ours that said BUSY
+            return self._proc.poll() is None
+        holder = _holder(self._lock)  # another process's compile
         if holder is None:
             return False
         if holder > 0:
@@ -198,11 +192,18 @@ class Target:
             os.makedirs(folder, exist_ok=True)
             self._lock = os.path.join(folder, f"graspforce-{self.name}.lock")
             self._log = os.path.join(folder, f"graspforce-{self.name}.log")
-            holder = _holder(self._lock)
-            if holder is not None:
-                self._pid = holder
-                return True
-            self._proc = _spawn(self.name, self.warm, self._lock, self._log)
+            fd = os.open(self._lock, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                if not _flock(fd):  # another process compiles this target
+                    text = os.pread(fd, 32, 0).decode(errors="replace").strip()
+                    self._pid = int(text) if text.isdigit() else -1
+                    return True
+                # the child inherits the locked file: the lock lasts as long as it runs
+                self._proc = _spawn(self.name, self.warm, fd, self._log)
+                os.ftruncate(fd, 0)
+                os.pwrite(fd, str(self._proc.pid).encode(), 0)
+            finally:
+                os.close(fd)
         except OSError:
             return False
         self._pid = self._proc.pid
@@ -212,32 +213,28 @@ class Target:
         return True
 
 
-def _spawn(name: str, warm: str, lock: str, log: str) -> subprocess.Popen:
-    """``python -m graspforce.compiling NAME WARM LOCK`` in its own session, logging to
-    ``log``, with this process's graspforce first on its path."""
+def _spawn(name: str, warm: str, fd: int, log: str) -> subprocess.Popen:
+    """``python -m graspforce.compiling NAME WARM`` in its own session, holding the locked
+    file ``fd``, logging to ``log``, with this process's graspforce first on its path."""
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     path = os.environ.get("PYTHONPATH", "")
     path = os.pathsep.join(filter(None, (here, path)))
     env = dict(os.environ, **{ENV: "sync", "PYTHONPATH": path})
     with open(log, "ab") as out:
         return subprocess.Popen(
-            [sys.executable, "-m", "graspforce.compiling", name, warm, lock],
+            [sys.executable, "-m", "graspforce.compiling", name, warm],
             stdin=subprocess.DEVNULL,
             stdout=out,
             stderr=subprocess.STDOUT,
             env=env,
             start_new_session=True,  # not stopped by the caller's Ctrl-C or exit
             close_fds=True,
+            pass_fds=(fd,),
         )
 
 
-def _compile(name: str, warm: str, lock: str) -> int:
-    """The background process: take the lock (else exit BUSY) and run ``warm``."""
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
-    if not _flock(fd):
-        return BUSY
-    os.ftruncate(fd, 0)
-    os.pwrite(fd, str(os.getpid()).encode(), 0)
+def _compile(name: str, warm: str) -> int:
+    """The background process (it holds the lock its parent took): run ``warm``."""
     module, func = warm.split(":")
     start = time.perf_counter()
     with forced("sync"):
@@ -249,4 +246,4 @@ def _compile(name: str, warm: str, lock: str) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(_compile(*sys.argv[1:4]))
+    sys.exit(_compile(*sys.argv[1:3]))
