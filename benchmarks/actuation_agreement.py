@@ -15,6 +15,7 @@ certified.  Prints the disagreements and their count.  A sweep, not a test (minu
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -23,6 +24,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import graspforce as gf
 from test_actuation import _cvxpy_actuated, _synergy_case
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 CASES = ((6, 2, 0, "hard"), (7, 3, 1, "hard"), (5, 1, 2, "soft"), (6, 6, 0, "hard"))
 

@@ -28,6 +28,10 @@ from graspforce.realtime.batch_pack import pack
 from graspforce.realtime.batch_setup import _SMALL, _setup, solve_chunk
 from graspforce.realtime.solver import kernel_tolerances
 
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
+
 
 def grasps(n: int, nc: int, model: str, seed: int) -> list[gf.Grasp]:
     """n random grasps of a sphere (radius 3 cm); every 10th has its contacts on a cap round

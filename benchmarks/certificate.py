@@ -31,6 +31,10 @@ from scipy import sparse
 import graspforce as gf
 from graspforce.core import _kkt as kkt
 
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
+
 
 # ----------------------------------------------------------- the previous implementation
 def _legacy_columns(p, lam, s, t):

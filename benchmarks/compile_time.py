@@ -1,10 +1,18 @@
 """First-use (numba compile) and cached-load time of graspforce's compiled entry points.
 
 Run:  python benchmarks/compile_time.py [--repeat K] [--entries a,b,...] [--kernels N]
+                                         [--compile background|sync|off]
 
 Every entry point runs in a fresh subprocess with ``NUMBA_CACHE_DIR`` set to a new, empty
 temporary directory ("cold": what the first call after an install costs), then in a second
 fresh process on the cache the first one filled ("warm": what every later process costs).
+``--compile`` sets ``GRASPFORCE_COMPILE`` for both (graspforce.compiling): "background"
+(the default, what a user gets) answers the cold call without the compiled kernel while one
+detached process compiles it; the benchmark then waits for that process ("ready after":
+seconds from the cold process's start until the cache holds the kernel) before the warm
+run.  "sync" compiles inside the cold call (the behaviour before graspforce.compiling).
+"answered by" says whether the cold call's answer came from the compiled code ("kernel")
+or, while it compiled, from socp / the interpreted loop (the answer's ``info["kernel"]``).
 Per run it records the wall time of the call itself (set-up such as ``import graspforce`` and
 building the scenario excluded, and timed apart), the whole process's time, the number of
 numba compilations (numba's event API, ``numba:compile``) and whether numba was imported at
@@ -122,9 +130,15 @@ def _child(entry: str) -> None:
     if entry != "socp" or "numba" in sys.modules:  # socp: numba must not be needed at all
         clock = _compile_clock()
     c1 = time.process_time()
-    exec(call, scope)
+    try:
+        result = eval(call, scope)  # an expression: its value is the answer
+    except SyntaxError:
+        exec(call, scope)  # a block (the README's): its last ``sol``
+        result = scope.get("sol")
     t2 = time.perf_counter()
     c2 = time.process_time()
+    info = getattr(result, "info", None)
+    note = info.get("kernel") if isinstance(info, dict) else getattr(result, "kernel", None)
     record = {
         "setup_s": t1 - t0,
         "call_s": t2 - t1,
@@ -133,6 +147,7 @@ def _child(entry: str) -> None:
         # -1: numba came with the call itself, its compiles unseen (the cache files tell)
         "compiles": clock.count if clock is not None else (-1 if "numba" in sys.modules else 0),
         "kernels": {} if clock is None else clock.seconds,
+        "answered_by": "kernel" if note is None else note.split(";")[-1].strip(),
     }
     print(json.dumps(record))
 
@@ -145,8 +160,23 @@ def _children_cpu() -> float:
     return ru.ru_utime + ru.ru_stime
 
 
-def _run(entry: str, cache: str) -> dict:
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=_SRC)
+def _background_done(cache: str, start: float, timeout: float = 1800.0) -> float:
+    """Wait until no background compile holds a lock in ``cache`` (graspforce.compiling);
+    the seconds from ``start`` (perf_counter) to then (0 when none ran)."""
+    sys.path.insert(0, _SRC)
+    from graspforce.compiling import _holder
+
+    locks = [os.path.join(d, f) for d, _, fs in os.walk(cache) for f in fs if f.endswith(".lock")]
+    if not locks:
+        return 0.0
+    end = time.perf_counter() + timeout
+    while any(_holder(lock) is not None for lock in locks) and time.perf_counter() < end:
+        time.sleep(0.25)
+    return time.perf_counter() - start
+
+
+def _run(entry: str, cache: str, compile_mode: str, wait: bool = False) -> dict:
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=_SRC, GRASPFORCE_COMPILE=compile_mode)
     start = time.perf_counter()
     cpu0 = _children_cpu()
     out = subprocess.run(
@@ -163,6 +193,7 @@ def _run(entry: str, cache: str) -> dict:
     record = json.loads(out.stdout.strip().splitlines()[-1])
     record["process_s"] = wall
     record["process_cpu_s"] = cpu
+    record["ready_s"] = _background_done(cache, start) if wait else 0.0
     record["cache_files"] = sum(len(files) for _, _, files in os.walk(cache))
     return record
 
@@ -191,6 +222,8 @@ def main() -> None:
     ap.add_argument("--entries", default=",".join(ENTRIES), help="comma-separated entry points")
     ap.add_argument("--kernels", type=int, default=0, help="list the N slowest compiles")
     ap.add_argument("--json", help="also write the records to this file")
+    ap.add_argument("--compile", default="background", choices=("background", "sync", "off"),
+                    help="GRASPFORCE_COMPILE for the runs (default background)")  # fmt: skip
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -201,17 +234,20 @@ def main() -> None:
         if e not in ENTRIES:
             raise SystemExit(f"unknown entry {e!r}; available: {', '.join(ENTRIES)}")
     print(f"machine: {_machine()}")
-    print(f"median of {args.repeat} run(s); call = the entry's own call, process = whole process")
+    print(f"GRASPFORCE_COMPILE={args.compile}; median of {args.repeat} run(s); call = the "
+          "entry's own call, process = whole process")  # fmt: skip
     print("wall [s] (cpu [s]): the machine's other load stretches wall time, CPU time less so")
     head = (f"{'entry':<11} {'cold call':>14} {'cold process':>14} {'compiles':>8} "
-            f"{'warm call':>12} {'warm process':>14} {'numba':>5} {'cache files':>11}")  # fmt: skip
+            f"{'warm call':>12} {'warm process':>14} {'numba':>5} {'cache files':>11} "
+            f"{'ready after':>11}  answered by (cold)")  # fmt: skip
     print(head)
     records = {}
     for e in entries:
         runs = []
         for _ in range(args.repeat):
             with tempfile.TemporaryDirectory(prefix="gf-numba-") as cache:
-                runs.append((_run(e, cache), _run(e, cache)))
+                cold = _run(e, cache, args.compile, wait=True)
+                runs.append((cold, _run(e, cache, args.compile)))
         records[e] = runs
 
         def med(key, which, runs=runs):
@@ -223,7 +259,8 @@ def main() -> None:
         print(
             f"{e:<11} {pair('call', 0):>14} {pair('process', 0):>14} {med('compiles', 0):8.0f} "
             f"{pair('call', 1):>12} {pair('process', 1):>14} "
-            f"{'yes' if runs[0][0]['numba_imported'] else 'no':>5} {med('cache_files', 0):11.0f}",
+            f"{'yes' if runs[0][0]['numba_imported'] else 'no':>5} {med('cache_files', 0):11.0f} "
+            f"{med('ready_s', 0):11.1f}  {runs[0][0]['answered_by']}",
             flush=True,
         )
     if args.kernels:

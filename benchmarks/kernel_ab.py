@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import gc
 import importlib
+import os
 import re
 import subprocess
 import sys
@@ -40,6 +41,10 @@ import graspforce as gf  # noqa: E402
 from _rt_grasps import random_loads, rt_problem  # noqa: E402
 from graspforce.realtime import kernel as K_new  # noqa: E402
 from graspforce.realtime.solver import RealtimeSolver as New  # noqa: E402
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 
 def load_old(rev: str):

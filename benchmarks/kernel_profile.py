@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import sys
 import tempfile
 import time
@@ -35,6 +36,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import add_stream_arguments, paper_stream
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 ROOT = Path(__file__).resolve().parents[1]
 KERNEL = ROOT / "src" / "graspforce" / "realtime" / "kernel.py"

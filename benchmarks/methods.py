@@ -30,6 +30,10 @@ from _common import latency_stats, random_grasp
 
 import graspforce as gf
 
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
+
 METHODS = [
     ("socp", "socp", {}),
     ("nonlinear", "nonlinear", {}),

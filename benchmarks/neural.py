@@ -25,6 +25,7 @@ A timing is a figure, not a test: nothing here asserts.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -32,6 +33,10 @@ import numpy as np
 import graspforce as gf
 from graspforce.solvers.learned import sample_loads
 from graspforce.threads import limit_blas_threads
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 
 def _err(lam: np.ndarray, ref: np.ndarray) -> float:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,6 +37,10 @@ from graspforce.realtime.cones import BOUNDARY, INTERIOR, RELEASED, project_cont
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import add_stream_arguments, paper_stream
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 _CASE = {BOUNDARY: "B", INTERIOR: "I", RELEASED: "R"}
 

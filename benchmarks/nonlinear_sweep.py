@@ -16,12 +16,17 @@ A check and a figure, not a test: nothing here asserts; the suite has a subsampl
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
 
 import graspforce as gf
 from graspforce import scenarios
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 
 def run_case(name: str, model: str, n: int) -> dict[str, object]:

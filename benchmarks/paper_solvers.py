@@ -30,6 +30,7 @@ trust-constr slow, add ``cylinder`` to --grasps for it.)
 from __future__ import annotations
 
 import argparse
+import os
 import time
 import warnings
 
@@ -38,6 +39,10 @@ from scipy.optimize import NonlinearConstraint, minimize
 
 import graspforce as gf
 import graspforce.scenarios as S
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 TOL = 1e-6  # [N] admissible violation of a cone or limit row in an answer
 

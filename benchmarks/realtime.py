@@ -44,6 +44,10 @@ import graspforce as gf
 from _rt_grasps import random_loads, rt_problem
 from graspforce.realtime import RealtimeSolver
 
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
+
 
 def cvxpy_model(p: gf.ForceProblem):
     """The socp problem in cvxpy with the wrench as a Parameter; returns (solve(g) -> x)."""

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import os
 
 import numpy as np
 from scipy.optimize import minimize
@@ -31,6 +32,10 @@ from scipy.optimize import minimize
 import graspforce as gf
 from graspforce.report.paper import PAPER_DIFFS
 from graspforce.scenarios import directions
+
+# time the compiled kernels: wait for numba here rather than let socp answer meanwhile
+# (graspforce.compiling)
+os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 R = 0.021  # [m] cylinder radius
 WEIGHT = np.array([0.0, 0.0, 9.81])  # [N] 1 kg along the axis (gravity +z, as the scenario)

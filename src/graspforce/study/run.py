@@ -281,6 +281,7 @@ def warm_up(variants: tuple[Variant, ...], setups: tuple[tuple[Any, ...], ...] =
     """
     import io
 
+    from ..compiling import forced
     from ..core.contact import Contact
     from ..core.grasp import Grasp
     from ..core.problem import ForceProblem
@@ -296,7 +297,9 @@ def warm_up(variants: tuple[Variant, ...], setups: tuple[tuple[Any, ...], ...] =
     problem = ForceProblem(
         Grasp(contacts), jacobian=jac, torque_lower=-5 * np.ones(3), torque_upper=5 * np.ones(3)
     )
-    with contextlib.redirect_stderr(io.StringIO()):
+    # compile here, waiting (not in the background, graspforce.compiling): the study's rows
+    # time every method, so a kernel must run compiled from the first chunk on
+    with contextlib.redirect_stderr(io.StringIO()), forced("sync"):
         for v in variants:
             with contextlib.suppress(GraspForceError):
                 get_solver(problem, v.method, **v.options).solve([0, 0, -1.0, 0, 0, 0])
