@@ -8,10 +8,12 @@ import argparse
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     return sub.add_parser(
         "warmup",
-        help="compile the real-time kernel ahead of the first solve (once per install)",
-        description="Compile graspforce's numba real-time kernel (or load it from numba's "
-        "on-disk cache) so that the first RealtimeSolver, gf.track, gf.solve_many or "
-        "method='realtime' solve does not stall. Exit 0 on success.",
+        help="compile every numba kernel now (once per install)",
+        description="Compile graspforce's numba kernels (or load them from numba's on-disk "
+        "cache) in this process: the real-time kernel, gf.solve_many's batch kernel and "
+        "nonlinear's interior-point loop. Without it, a first use whose kernel is not cached "
+        "starts one background compile and answers with socp (or the interpreted loop) "
+        "meanwhile (GRASPFORCE_COMPILE=sync waits instead). Exit 0 on success.",
     )
 
 
