@@ -74,7 +74,9 @@ def track(
 
     ``smoothness`` s >= 0 penalises s ||W (lambda_t - lambda_{t-1})||^2 (module docstring);
     ``solver`` reuses a set-up :class:`RealtimeSolver` for ``problem``.  A step whose fast path
-    fails falls back to the unsmoothed exact ``socp`` optimum (flagged in ``fallback``).
+    fails falls back to the unsmoothed exact ``socp`` optimum (flagged in ``fallback``), and so
+    does every step while the kernel compiles in the background (first use after an install,
+    see :mod:`graspforce.compiling`).
     """
     if solver is None:
         solver = RealtimeSolver(problem)
