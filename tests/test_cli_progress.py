@@ -70,6 +70,13 @@ def test_compile_note_names_only_compiled_methods():
     assert "nonlinear and realtime" in note and "socp" not in note
 
 
+def test_compile_note_says_when_the_compile_runs_in_the_background(monkeypatch):
+    monkeypatch.setenv("GRASPFORCE_COMPILE", "background")
+    assert "compiles numba in the background" in compile_note(["realtime"])
+    monkeypatch.setenv("GRASPFORCE_COMPILE", "sync")
+    assert "about a minute" in compile_note(["realtime"])
+
+
 def test_show_says_what_it_renders(capsys, tmp_path):
     out_png = tmp_path / "antipodal.png"
     code, out, err = _run(capsys, "show", YAML, "--out", str(out_png))

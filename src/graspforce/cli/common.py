@@ -59,10 +59,14 @@ def compile_note(methods: list[str] | tuple[str, ...]) -> str:
     which = [m for m in methods if m in COMPILED]
     if not which:
         return ""
-    return (
-        f" (the first use of {' and '.join(which)} after an install compiles numba, about "
-        "a minute; 'graspforce warmup' does it ahead)"
-    )
+    from ..compiling import mode
+
+    if mode() == "sync":
+        how = "compiles numba, about a minute"
+    else:  # graspforce.compiling: the answer does not wait for it
+        how = "compiles numba in the background, answering without it meanwhile"
+    names = " and ".join(which)
+    return f" (the first use of {names} after an install {how}; 'graspforce warmup' does it ahead)"
 
 
 #: ``linear`` with this many cone segments takes about a second on the 15-contact cylinder
