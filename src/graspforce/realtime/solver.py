@@ -49,6 +49,10 @@ COMPILED = Target(
     "graspforce.realtime.warmup:warm_solver",
 )
 _COMPILING_REASON = "; socp answered (the same optimum)"
+#: the methods a solver answers through socp while its kernel compiles (instance attributes
+#: then, so the compiled path's methods carry no test for it)
+_PENDING = ("solve", "solve_into", "solve_batch")
+_OUT_ERROR = "out must be a contiguous float64 array of shape ({},)"
 
 _REASON = {
     K.INFEASIBLE: "exact Farkas certificate: a dual ray v = (y, nu >= 0) with b^T v > 0 whose "
@@ -272,7 +276,10 @@ class RealtimeSolver:
         self._kargs = (self._cf, self._ci, self._wf, self._wi)
         # True while numba compiles the kernel elsewhere (socp answers; see _kernel_now)
         self._pending = not COMPILED.ready()
-        if not self._pending:
+        if self._pending:  # the solves answer with socp; the compiled path pays no test
+            self.__dict__.update(zip(_PENDING, (self._pending_solve, self._pending_solve_into,
+                                                self._pending_solve_batch)))  # fmt: skip
+        else:
             self._warm_up()
 
     # ---------------------------------------------------------------------- set-up
@@ -366,6 +373,8 @@ class RealtimeSolver:
             return False
         self._warm_up()
         self._pending = False
+        for name in _PENDING:
+            self.__dict__.pop(name, None)  # the class's compiled-path methods again
         return True
 
     def load_kernel(self) -> None:
@@ -397,6 +406,38 @@ class RealtimeSolver:
         if sol.status == Status.INFEASIBLE:
             self.stats["infeasible"] += 1
         return sol
+
+    def _pending_solve(self, wrench: object) -> Solution:
+        """:meth:`solve` while the kernel compiles in the background."""
+        self._check_unchanged()
+        if self._kernel_now():
+            return self.solve(wrench)
+        return self._while_compiling(np.array(self._wrench(wrench), dtype=float))
+
+    def _pending_solve_into(self, wrench: np.ndarray, out: np.ndarray) -> int:
+        """:meth:`solve_into` while the kernel compiles in the background."""
+        self._check_unchanged()
+        if self._kernel_now():
+            return self.solve_into(wrench, out)
+        g = self._wrench(wrench)
+        if not (
+            isinstance(out, np.ndarray)
+            and out.dtype == np.float64
+            and out.shape == self._out_shape
+            and out.flags.c_contiguous
+        ):
+            raise DimensionError(_OUT_ERROR.format(self.problem.n_vars))
+        sol = self._while_compiling(np.array(g, dtype=float))
+        out[:] = sol.lam
+        return int(STATUS_CODE[sol.status])
+
+    def _pending_solve_batch(self, wrenches: object) -> list[Solution]:
+        """:meth:`solve_batch` while the kernel compiles in the background."""
+        self._check_unchanged()
+        if self._kernel_now():
+            return self.solve_batch(wrenches)
+        gs = np.ascontiguousarray(check_matrix(_LOADS, wrenches, (None, 6)))
+        return [self._while_compiling(g.copy()) for g in gs]
 
     def _run_once(self, g: np.ndarray, lam: np.ndarray) -> None:
         K.solve_one(g, self._cf, self._ci, self._wf, self._wi, lam, self.max_iter, self._info)
@@ -542,13 +583,7 @@ class RealtimeSolver:
             and out.shape == self._out_shape
             and out.flags.c_contiguous
         ):
-            raise DimensionError(
-                f"out must be a contiguous float64 array of shape ({self.problem.n_vars},)"
-            )
-        if self._pending and not self._kernel_now():
-            sol = self._while_compiling(np.array(g, dtype=float))
-            out[:] = sol.lam
-            return int(STATUS_CODE[sol.status])
+            raise DimensionError(_OUT_ERROR.format(self.problem.n_vars))
         cf, ci, wf, wi = self._kargs
         code = _solve_one(g, cf, ci, wf, wi, out, self.max_iter, self._info)
         self.stats["solves"] += 1
@@ -571,8 +606,6 @@ class RealtimeSolver:
             g = wrench.copy()  # the Solution keeps its own load
         else:
             g = np.array(self._wrench(wrench), dtype=float)
-        if self._pending and not self._kernel_now():
-            return self._while_compiling(g)
         start = time.perf_counter()
         lam = np.empty(self.problem.n_vars)
         code = K.solve_one(
@@ -590,8 +623,6 @@ class RealtimeSolver:
         """
         self._check_unchanged()
         gs = np.ascontiguousarray(check_matrix(_LOADS, wrenches, (None, 6)))
-        if self._pending and not self._kernel_now():
-            return [self._while_compiling(g.copy()) for g in gs]
         n = gs.shape[0]
         lams = np.empty((n, self.problem.n_vars))
         start = time.perf_counter()
