@@ -7,7 +7,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MPLBACKEND", "Agg")
 # compile numba kernels in-process (graspforce.compiling): no background compiles, so what a
-# test sees does not depend on timing (tests/test_compiling.py tests the background mode)
+# test sees does not depend on timing (tests/realtime/test_compiling.py tests the background mode)
 os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
 
 import matplotlib

@@ -190,7 +190,7 @@ def _newton_loop(
     "iteration limit" / "line search failed" / "singular Newton system".
     """
     # imported here: numba loads only when method="nonlinear" runs (import graspforce stays
-    # light, tests/test_registry.py)
+    # light, tests/solvers/test_registry.py)
     from ._ipm_kernel import CODES
 
     loop = _loop()[0] if loop is None else loop
