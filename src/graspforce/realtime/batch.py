@@ -10,6 +10,12 @@ cold-started dual Newton solve of :mod:`graspforce.realtime.kernel` with its exa
 certificates and its compiled exact-constraint check: the answer ``socp`` gives for the
 member (objective ||lambda||^2).  A member whose fast path fails (no convergence, check
 failed, undecided) is solved again by ``socp`` (counted in ``fallback``).
+
+First use: when numba's cache does not hold the batch kernel yet (its compile takes minutes
+of CPU after an install), :data:`COMPILED` starts one background compile
+(:mod:`graspforce.compiling`) and every member is answered by ``socp`` meanwhile (the same
+optimum; ``fallback`` True, ``BatchResult.kernel`` says why); a later call, once the cache
+holds the kernel, runs it.  ``GRASPFORCE_COMPILE=sync`` compiles in-process instead.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..compiling import Target
 from ..core.checks import check_matrix, check_vector
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
@@ -48,6 +55,11 @@ _MIN_CHUNK = 32
 #: members packed at once (the next block is packed while this one solves)
 _BLOCK = 2048
 _POOL: tuple[tuple[int, int], ThreadPoolExecutor] | None = None
+#: the compiled function solve_many calls (see graspforce.compiling: first use)
+COMPILED = Target(
+    "batch", "batch kernel of gf.solve_many", lambda: (solve_chunk,),
+    "graspforce.realtime.warmup:warm_batch",
+)  # fmt: skip
 
 
 def _wrenches(wrenches: ArrayLike, n: int) -> np.ndarray:
@@ -107,14 +119,21 @@ def solve_many(
     gs = _wrenches(wrenches, n)
     out = _Answers(n)
     start = time.perf_counter()
+    kernel = None
     if method == "realtime":
         for i, it in enumerate(items):
             if isinstance(it, ForceProblem):
                 check_problem(i, it)
-        _fast_path(items, gs, max_iter, out)
+        if COMPILED.ready():
+            _fast_path(items, gs, max_iter, out)
+        else:  # the kernel compiles in the background: socp, the same optimum, answers now
+            kernel = COMPILED.note() + "; socp answered every member (the same optimum)"
+            out.one_by_one(items, range(n), gs, "socp", redo=True)
+            for sol in out.solved.values():
+                sol.info["kernel"] = kernel
     else:
         out.one_by_one(items, range(n), gs, method, redo=False)
-    return out.result(items, gs, method, time.perf_counter() - start)
+    return out.result(items, gs, method, time.perf_counter() - start, kernel)
 
 
 class _Answers:
@@ -168,8 +187,11 @@ class _Answers:
                 forces[i, : sol.lam.shape[0]] = sol.lam
         return forces
 
-    def result(self, items, gs, method: str, elapsed: float) -> BatchResult:
-        """The BatchResult of the filled-in answers (``elapsed`` [s]: the whole call)."""
+    def result(
+        self, items, gs, method: str, elapsed: float, kernel: str | None = None
+    ) -> BatchResult:
+        """The BatchResult of the filled-in answers (``elapsed`` [s]: the whole call;
+        ``kernel``: why socp answered every member, None when the kernel ran)."""
         n = len(items)
         forces = self.padded_forces()
         jac = [i for i, it in enumerate(items)
@@ -193,7 +215,7 @@ class _Answers:
         return BatchResult(
             self.status.astype(str), self.objective, forces, self.sizes, torques, actuators,
             self.own_time + shared, self.iterations, self.fallback, gs, method=method,
-            objective_kind=kind, _make_solution=member,
+            objective_kind=kind, kernel=kernel, _make_solution=member,
         )  # fmt: skip
 
 

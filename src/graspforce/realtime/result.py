@@ -73,6 +73,9 @@ class BatchResult:
         measured one by one (the numbers in ``solve_time``); None elsewhere.
     smoothness : float or None
         ``track`` only: the smoothing weight s of the run; None elsewhere.
+    kernel : str or None
+        None when the compiled kernel ran; else why ``socp`` answered every member (first use
+        after an install: the kernel was compiling in the background, :mod:`graspforce.compiling`).
 
     Every array is read-only: the :class:`Solution` objects made from them stay consistent.
     """
@@ -91,6 +94,7 @@ class BatchResult:
     objective_kind: str = "quadratic"
     latency: np.ndarray | None = None
     smoothness: float | None = None
+    kernel: str | None = None
     #: i -> member i's Solution (each producer knows how to build its members' certificates)
     _make_solution: Callable[[int], Solution] | None = field(default=None, repr=False)
 
