@@ -33,7 +33,14 @@ import numpy as np
 from graspforce.errors import InputError
 
 from ._require import mujoco
-from .physics import ContactCheck, VerifyResult, _contact_forces, _DriftWatch, _hold_factor, _scaled
+from .physics import (
+    VerifyResult,
+    _contact_forces,
+    _DriftWatch,
+    _hold_factor,
+    _scaled,
+    contact_checks,
+)
 
 __all__ = ["OWN_DEFAULTS", "verify_own"]
 
@@ -172,15 +179,7 @@ def verify_own(
         return sim.run(_scaled(problem, lam, wrench, k), wrench)
 
     held, drift, rot, forces, unplanned, clipped = run(squeeze)
-    prescribed = problem.split(_scaled(problem, lam, wrench, squeeze))
-    checks = [
-        ContactCheck(
-            i,
-            prescribed[i].copy(),
-            np.full_like(prescribed[i], np.nan) if forces is None else forces[i],
-        )
-        for i in range(len(prescribed))
-    ]
+    checks = contact_checks(problem, _scaled(problem, lam, wrench, squeeze), forces)
     hf = _hold_factor(run, squeeze, bool(held), max_factor, hold_tolerance) if hold_factor else None
     return VerifyResult(
         held=bool(held),

@@ -726,16 +726,7 @@ def verify(
         return _run(sim, _scaled(problem, lam, wrench, k), wrench, problem, opts)
 
     held, drift, rot, forces, unplanned, servo = run(squeeze)
-    lam_k = _scaled(problem, lam, wrench, squeeze)
-    prescribed = problem.split(lam_k)
-    checks = [
-        ContactCheck(
-            i,
-            prescribed[i].copy(),
-            np.full_like(prescribed[i], np.nan) if forces is None else forces[i],
-        )
-        for i in range(len(prescribed))
-    ]
+    checks = contact_checks(problem, _scaled(problem, lam, wrench, squeeze), forces)
     hf = _hold_factor(run, squeeze, bool(held), max_factor, hold_tolerance) if hold_factor else None
     return VerifyResult(
         held=bool(held),
@@ -803,6 +794,20 @@ def _center_local(sim) -> np.ndarray:
 
 #: k values tried in ascending order before the bisection (module docstring).
 _K_GRID = (0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0)
+
+
+def contact_checks(problem, lam: np.ndarray, forces) -> list[ContactCheck]:
+    """Per contact, the prescribed forces lam (split per contact) beside MuJoCo's (NaN when
+    the simulation measured none)."""
+    prescribed = problem.split(lam)
+    return [
+        ContactCheck(
+            i,
+            prescribed[i].copy(),
+            np.full_like(prescribed[i], np.nan) if forces is None else forces[i],
+        )
+        for i in range(len(prescribed))
+    ]
 
 
 def _hold_factor(run, squeeze: float, held: bool, max_factor: float, tol: float) -> float:
