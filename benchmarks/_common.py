@@ -14,7 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from _random_grasps import random_grasp
 
-__all__ = ["add_stream_arguments", "latency_stats", "paper_stream", "random_grasp", "time_calls"]
+__all__ = ["latency_stats", "random_grasp", "time_calls"]
 
 
 def time_calls(fn: Callable[[np.ndarray], object], loads: Iterable[np.ndarray]) -> np.ndarray:
@@ -35,22 +35,3 @@ def latency_stats(seconds: np.ndarray) -> dict[str, float]:
         "p99_ms": float(np.percentile(ms, 99)),
         "max_ms": float(ms.max()),
     }
-
-
-def add_stream_arguments(ap) -> None:
-    """``--grasp``, ``--model``, ``--order``: one of the paper's load streams (paper_stream)."""
-    ap.add_argument("--grasp", choices=("tip", "tripod", "cylinder"), default="cylinder")
-    ap.add_argument("--model", choices=("hard", "soft"), default="soft")
-    ap.add_argument("--order", choices=("sweep", "random"), default="random")
-
-
-def paper_stream(grasp: str, model: str, order: str):
-    """(problem, loads (n, 6)): a paper grasp's load sweep, in order or in the benchmarks'
-    seeded random order (seed 2026, as in benchmarks/realtime.py)."""
-    import graspforce.scenarios as scenarios
-
-    sc = scenarios.paper_grasp(grasp, model)
-    loads = scenarios.loads(grasp)
-    if order == "random":
-        loads = np.random.default_rng(2026).permutation(loads)
-    return sc.problem, np.ascontiguousarray(loads, dtype=float)

@@ -13,7 +13,6 @@ import pytest
 
 import graspforce as gf
 import graspforce.scenarios as scenarios
-from _paths import BENCHMARKS
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
@@ -80,9 +79,7 @@ def test_table_scan_picks_what_the_rule_picks(seed):
 
 
 def test_chord_steps_keep_socps_answers():
-    """The tripod's sweep ends most loads with a chord step (benchmarks/newton_replica.py
-    counts them; tests/realtime/test_newton_replica.py checks the counts are the kernel's): every
-    answer still equals socp's."""
+    """The tripod's sweep ends most loads with a chord step: every answer still equals socp's."""
     sc = scenarios.paper_grasp("tripod", "soft")
     loads = np.ascontiguousarray(scenarios.loads("tripod")[::4])
     rt = RealtimeSolver(sc.problem)
@@ -101,11 +98,7 @@ def test_the_iterates_own_x_is_its_rays_cone_projection():
     smoothing target and no minimum normal force: zeta(w) = -A^T w / 2 is then the iterate's
     z, and every contact's set is its pure cone K.  Checked on solved states of the cylinder's
     random order against the pure-cone projections (f = 0) of -A^T w / 2."""
-    import sys
-
-    sys.path.insert(0, str(BENCHMARKS))
-    from newton_replica import KernelView
-
+    from _kernel_view import KernelView
     from graspforce.realtime.cones import project_contact
 
     sc = scenarios.paper_grasp("cylinder", "soft")
