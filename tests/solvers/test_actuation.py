@@ -30,11 +30,12 @@ def _load(W: float) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ the tendon gripper
-@pytest.mark.parametrize("method", QUADRATIC)
-@pytest.mark.parametrize("W", [0.0, 0.6, 1.2])
+#: every quadratic method at three loads; the slow network (rnn) at the middle one only
+GRIP_CASES = [(m, W) for m in QUADRATIC for W in (0.0, 0.6, 1.2) if m != "rnn" or W == 0.6]
+
+
+@pytest.mark.parametrize(("method", "W"), GRIP_CASES)
 def test_tendon_gripper_grip_is_the_hand_computed_one(method, W):
-    if method == "rnn" and W != 0.6:
-        pytest.skip("one load for the slow network")
     tg = tendon_gripper()
     sol = gf.solve(tg.problem, _load(W), method=method)
     assert sol.found, sol.info
@@ -214,13 +215,17 @@ def _cvxpy_actuated(p: gf.ForceProblem, g: np.ndarray):
     ("seed", "model", "couplings"), [(0, "hard", 0), (1, "hard", 0), (2, "soft", 0), (4, "hard", 2)]
 )
 def test_synergies_match_cvxpy(seed, model, couplings, method):
-    if method == "rnn" and model == "soft":
-        pytest.skip("rnn spends its evaluation budget on this soft case (50000 evaluations)")
     prob, g = _synergy_case(seed, model=model, couplings=couplings)
     assert prob.actuation.n_couplings == couplings
     status, lam, u, value = _cvxpy_actuated(prob, g)
     sol = gf.solve(prob, g, method=method)
-    assert status == "optimal" and sol.found, sol.info
+    assert status == "optimal"
+    if method == "rnn" and not sol.found:
+        # the network spends its evaluation budget (50 000) on the soft case: it must say so,
+        # never claim an optimum it has not reached
+        assert sol.status == "max_iterations", sol.info
+        return
+    assert sol.found, sol.info
     assert sol.objective == pytest.approx(value, rel=1e-6)
     np.testing.assert_allclose(sol.lam, lam, atol=1e-4 * np.abs(lam).max())
     np.testing.assert_allclose(sol.actuator_forces, u, atol=1e-4 * np.abs(u).max())
