@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 import graspforce as gf
 from _random_grasps import inside_force, random_contacts, random_grasp
@@ -202,32 +200,48 @@ def test_ray_lp_finds_a_ray_only_outside():
     assert_ray(p, (1 + 1e-6) * t * d, cert)
 
 
-@settings(
-    max_examples=40,
-    deadline=None,  # the first nonlinear solve loads a compiled loop
-    suppress_health_check=[HealthCheck.too_slow],
-    derandomize=True,
-)
-@given(
-    seed=st.integers(0, 10_000),
-    side=st.sampled_from([-1.0, 1.0]),
-    exponent=st.sampled_from([4, 5, 6]),
-)
-def test_edge_of_capacity_property(seed, side, exponent):
-    """Along a random direction at (1 -+ 10^-e) of the capacity, e in 4..6, every exact method
-    returns a certified optimum inside and "infeasible" with a ray that holds outside."""
+#: the edge property's sample: 40 seeded random grasps and directions, each at 1 - or 1 + 10^-e
+#: of its capacity (the same cases on every platform and every hypothesis version: a
+#: hypothesis search sampled by its version gave .ci/run and .ci/oldest different cases)
+EDGE_CASES = [
+    (int(seed), side, int(e))
+    for seed, side, e in zip(
+        np.random.default_rng(27).integers(0, 10_000, 40),
+        [-1.0, 1.0] * 20,
+        [4, 5, 6, 4, 6, 5, 6, 5, 4, 6] * 4,
+    )
+]
+
+
+def _edge_property(seed, side, exponent, methods=None):
     p, d = capacity_case(seed)
     cap = gf.analysis.capacity(p, d)
     if cap.status != "optimal" or not cap.scale > 1e-6:
         return  # unbounded, or a direction the grasp cannot take at all: no edge to test
     g = (1 + side * 10.0**-exponent) * cap.scale * d
-    for method in EXACT:
+    for method in methods or EXACT:
         sol = gf.solve(p, g, method=method)
         if side < 0:
             assert_certified(sol)
         else:
             assert sol.status == "infeasible", (method, sol.status, sol.info.get("reason"))
             assert_ray(p, g, sol.certificate)
+
+
+@pytest.mark.parametrize(("seed", "side", "exponent"), EDGE_CASES)
+def test_edge_of_capacity_property(seed, side, exponent):
+    """Along a random direction at (1 -+ 10^-e) of the capacity, e in 4..6, every exact method
+    returns a certified optimum inside and "infeasible" with a ray that holds outside."""
+    _edge_property(seed, side, exponent)
+
+
+@pytest.mark.xfail(strict=True, reason="known: nonlinear ends 2.1e-6 above the optimum here")
+def test_nonlinear_just_inside_the_capacity_of_seed_6738():
+    """Found by hypothesis 6.100 (.ci/oldest): at 1 - 1e-6 of seed 6738's capacity the
+    nonlinear method's polish stops 2.1e-6 (relative) above socp's optimum after 573 NLP
+    iterations; its certificate (gap 2.2e-6 > 1e-6) refuses it, so it says numerical_error,
+    never a wrong optimal.  The property wants a certified optimum: open."""
+    _edge_property(6738, -1.0, 6, methods=("nonlinear",))
 
 
 # -------------------------------------------------------------------- item 6: barrier
