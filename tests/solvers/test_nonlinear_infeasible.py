@@ -16,6 +16,7 @@ import pytest
 import graspforce as gf
 from _cvxpy_duals import cone_constraints, torque_constraints
 from _extras import optional
+from _farkas_check import assert_ray
 from _random_grasps import random_grasp
 
 cp = optional("cvxpy")  # or a stand-in that fails on use (tests/_extras.py)
@@ -36,41 +37,6 @@ def cvxpy_infeasible(p: gf.ForceProblem, g: np.ndarray) -> bool:
     prob = cp.Problem(cp.Minimize(0), cons)
     prob.solve(solver=cp.CLARABEL)
     return prob.status == cp.INFEASIBLE
-
-
-def assert_farkas(p: gf.ForceProblem, g: np.ndarray, cert: gf.Certificate) -> None:
-    y = cert.infeasibility_ray
-    assert y is not None and y.shape == (6,)
-    nu_u, nu_l = cert.torque_upper_multipliers, cert.torque_lower_multipliers
-    nu_f, nu_x = cert.normal_lower_multipliers, cert.normal_upper_multipliers
-    for nu in (nu_u, nu_l, nu_f, nu_x):
-        assert np.all(nu >= 0)
-    z = p.G.T @ y
-    b = float(y @ g)
-    if p.jacobian is not None:
-        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
-        assert np.all(nu_u[~up] == 0) and np.all(nu_l[~lo] == 0)
-        z = z + p.jacobian @ (nu_u - nu_l)
-        b += -nu_u[up] @ p.torque_upper[up] + nu_l[lo] @ p.torque_lower[lo]
-    z[p.normal_index] += (nu_x if nu_x.size else 0.0) - (nu_f if nu_f.size else 0.0)
-    if nu_f.size:
-        b += nu_f @ p.min_normal
-    if nu_x.size and p.max_normal is not None:
-        fin = np.isfinite(p.max_normal)
-        assert np.all(nu_x[~fin] == 0)
-        b -= nu_x[fin] @ p.max_normal[fin]
-    worst = 0.0
-    for i in range(p.n_contacts):
-        zi = z[p.offsets[i] : p.offsets[i + 1]]
-        if p.models[i] == "hard":
-            need = p.mu[i] * np.hypot(zi[1], zi[2])
-        else:
-            need = np.linalg.norm([p.mu[i] * zi[1], p.mu[i] * zi[2], p.torsion[i] * zi[3]])
-        worst = max(worst, need - zi[0])
-    s = max(np.abs(g).max(), np.max(p.min_normal, initial=0.0))
-    assert b > 0
-    # z is outside K* by at most `worst`: the ray rules out every lambda up to b / worst
-    assert worst <= 1e-6 * b / s, (worst, b, s)
 
 
 def _tight_torques(seed: int, model: str):
@@ -124,7 +90,7 @@ def test_infeasible_answer_carries_a_farkas_ray(case, algorithm):
     sol = gf.solve(p, g, method="nonlinear", algorithm=algorithm)
     assert sol.status == "infeasible", sol.info
     assert sol.certificate is not None and sol.certificate.holds
-    assert_farkas(p, g, sol.certificate)
+    assert_ray(p, g, sol.certificate)
 
 
 def test_feasible_load_of_the_same_grasp_is_not_infeasible():
