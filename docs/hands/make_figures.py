@@ -191,9 +191,16 @@ def tendon_gripper(out: Path) -> None:
     obj = m.body("box").id
     adr = m.jnt_qposadr[m.body_jntadr[obj]]
     q, pose = d.qpos[hand.qpos_adr].copy(), d.qpos[adr : adr + 7].copy()
-    settled = grasp_at(hand, q, "box", object_pose=pose)
-    print("settled posture", np.round(q, 5), "box x [um]", round(pose[0] * 1e6, 1),
-          "->", gf.solve(settled.problem, settled.weight).status)  # fmt: skip
+    print("settled posture", np.round(q, 5), "box x [um]", round(pose[0] * 1e6, 1))
+    for tol in (0.0, 1e-6, 1e-5, 1e-4, 1e-3):  # the page's tolerance table
+        settled = grasp_at(hand, q, "box", object_pose=pose, mechanism_tolerance=tol)
+        sol = gf.solve(settled.problem, settled.weight)
+        line = f"  mechanism_tolerance {tol:g} N m: {sol.status}"
+        if sol.found:
+            res = gf.verify(settled, sol, hold_factor=False)
+            line += (f", u {np.round(sol.actuator_forces, 3)} N, held {res.held}, "
+                     f"drift {res.drift_mm:.2g} mm")  # fmt: skip
+        print(line)
     # the same grasp mirrored exactly (the mean of the two fingers, the box centred): two
     # hard contacts leave one squeeze, and each finger's mechanism fixes it on its own
     q = np.tile((q[:2] + q[2:]) / 2, 2)

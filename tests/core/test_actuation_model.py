@@ -28,7 +28,8 @@ def test_rows_hold_exactly_when_the_mechanism_makes_the_torques(k, p, r):
     tau = A @ u + C @ eta + tau0
     lam = np.linalg.lstsq(J.T, tau, rcond=None)[0]  # J^T lam = tau (J^T has full row rank)
     Ju, lo, hi = act.limit_rows(J)
-    JN, b = act.equality_rows(J)
+    JN, b, b_hi = act.equality_rows(J)
+    np.testing.assert_array_equal(b, b_hi)  # exact rows: lower == upper
     np.testing.assert_allclose(Ju.T @ lam - (lo + hi) / 2, u, atol=1e-9)
     np.testing.assert_allclose(JN.T @ lam, b, atol=1e-9)
     np.testing.assert_allclose(act.actuator_forces(tau), u, atol=1e-10)
@@ -39,6 +40,13 @@ def test_rows_hold_exactly_when_the_mechanism_makes_the_torques(k, p, r):
         off = tau + act._unreachable[:, 0]
         lam2 = np.linalg.lstsq(J.T, off, rcond=None)[0]
         assert np.abs(JN.T @ lam2 - b).max() > 0.5
+        # with a tolerance: one row per reached joint, lam inside, lam2 outside a small one
+        loose = Actuation(A, -np.ones(p), np.ones(p), couplings=C, offset=tau0, tolerance=0.1)
+        JP, lo_t, hi_t = loose.equality_rows(J)
+        assert JP.shape[1] == k
+        np.testing.assert_allclose(hi_t - lo_t, 0.2, rtol=1e-12)
+        assert np.all((lo_t <= JP.T @ lam) & (JP.T @ lam <= hi_t))
+        assert not np.all((lo_t <= JP.T @ lam2) & (JP.T @ lam2 <= hi_t))
 
 
 def test_fully_actuated_is_the_torque_limits():

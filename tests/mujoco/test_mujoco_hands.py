@@ -84,6 +84,51 @@ def test_underactuated_tendon_gripper_with_a_spring():
     np.testing.assert_allclose(act.actuator_forces(tau), [7.0])
 
 
+def _docs_gripper():
+    """The docs' tendon gripper (docs/hands/make_figures.py: one tendon motor per two-hinge
+    finger, a distal spring, a 50 g box) closed by 12 N per tendon in MuJoCo and left to
+    settle: its hand, posture and box pose."""
+    import importlib.util
+
+    from _paths import ROOT
+
+    spec = importlib.util.spec_from_file_location("_figs", ROOT / "docs/hands/make_figures.py")
+    figs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(figs)
+    xml = figs.tendon_gripper_xml()
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.ctrl[:] = 12.0
+    box = m.jnt_qposadr[m.body_jntadr[m.body("box").id]]
+    start = d.qpos[box : box + 7].copy()
+    for _ in range(300):  # closed on the box held in place, then let go
+        mujoco.mj_step(m, d)
+        d.qpos[box : box + 7], d.qvel[:] = start, 0.0
+    for _ in range(1000):
+        mujoco.mj_step(m, d)
+    hand = load_hand(m, xml=xml)
+    return hand, d.qpos[hand.qpos_adr].copy(), d.qpos[box : box + 7].copy()
+
+
+def test_underactuated_gripper_at_the_posture_mujoco_settled_to():
+    """The settled posture is a hair off the symmetry (the fingers 0.3 mrad apart): the
+    exact mechanism rows admit no force, a 1e-5 N m tolerance admits the tension that
+    closed it (12 N) and MuJoCo holds the box with it."""
+    hand, q, pose = _docs_gripper()
+    assert abs(q[0] - q[2]) > 1e-5 or abs(q[1] - q[3]) > 1e-5  # really off the symmetry
+    exact = grasp_at(hand, q, "box", object_pose=pose)
+    assert gf.solve(exact.problem, exact.weight).status == "infeasible"
+    sc = grasp_at(hand, q, "box", object_pose=pose, mechanism_tolerance=1e-5)
+    assert sc.actuation.tolerance == 1e-5
+    sol = gf.solve(sc.problem, sc.weight)
+    assert sol.status == "optimal" and sol.certificate.holds
+    np.testing.assert_allclose(sol.actuator_forces, [12.0, 12.0], rtol=1e-3)
+    res = gf.verify(sc, sol, hold_factor=False)
+    assert res.held, res.summary()
+    with pytest.raises(InputError, match="tolerance"):
+        grasp_at(hand, q, "box", object_pose=pose, mechanism_tolerance=-1.0)
+
+
 def test_adroit_ball_is_an_object():
     path = _assets() / "adroit_hand" / "adroit_relocate.xml"
     hand = load_hand(str(path))
@@ -184,12 +229,11 @@ def test_shadow_optimal_answers_hold_through_its_own_actuators(shadow_closed, gr
 def test_shadow_grasp_is_statically_indeterminate_and_says_so(shadow_closed):
     """The palm's two contacts (8 rows) on 2 wrist joints and the thumb's proximal contact
     (4 rows) on 2 joints leave internal forces no actuator sees: adding one to the plan
-    changes no actuator force, so the controls cannot fix it; describe, verify and a
-    one-time warning say so."""
-    import graspforce.mujoco.contacts as contacts_module
-
-    contacts_module._WARNED_INDETERMINATE.clear()
-    with pytest.warns(UserWarning, match="statically indeterminate"):
+    changes no actuator force, so the controls cannot fix it; describe and verify say so,
+    without a warning (most hands that touch with the palm are indeterminate: a warning on
+    every grasp_at would be noise)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         sc, _, _ = _shadow_scene(shadow_closed, GRAVITIES[0])
     D = sc.indeterminate
     assert D.shape[1] > 0
@@ -205,6 +249,3 @@ def test_shadow_grasp_is_statically_indeterminate_and_says_so(shadow_closed):
     assert "statically indeterminate" in sc.describe()
     res = gf.verify(sc, sol, hold_factor=False, duration=0.1)
     assert res.indeterminate == D.shape[1] and "indeterminate" in res.summary()
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # once: the same scene again is silent
-        _shadow_scene(shadow_closed, GRAVITIES[0])

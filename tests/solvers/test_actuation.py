@@ -344,6 +344,73 @@ def test_no_actuation_reports_no_actuator_forces():
     assert "actuator_violation" not in sol.residuals()
 
 
+# ------------------------------------------------------------------ a tolerance on the mechanism
+#: a posture 0.5 % off the symmetry: the left finger's proximal joint 0.4 mm deeper
+OFF = dict(l1_left=0.0804)
+
+
+def _off_symmetry_grips(e: float) -> tuple[float, float, float, float]:
+    """(n_right*, n_left*, least and largest squeeze within the tolerance e) by hand
+    (tests/_tendon_gripper.py, with the per-joint rows of ``Actuation.equality_rows``: the
+    unreachable torque of finger i at joint j is v_j a_i, |v_j| <= r1 / |r|)."""
+    r1, r2, l2, s = 0.01, 0.008, 0.03, -0.05
+    stars, lows, highs = [], [], []
+    for l1 in (0.08, OFF["l1_left"]):
+        D = r1 * l2 - r2 * l1
+        star = r1 * s / D
+        # per joint |v_j a| <= e with v = (r2, -r1) / |r|: |a| <= e |r| / r1
+        half = e * (r1**2 + r2**2) / (abs(D) * max(r1, r2))
+        stars.append(star)
+        lows.append(star - half)
+        highs.append(star + half)
+    return stars[0], stars[1], max(lows), min(highs)
+
+
+@pytest.mark.parametrize("method", DECIDE)
+def test_off_the_symmetry_the_exact_mechanism_admits_no_grip(method):
+    """Two fingers whose mechanisms fix different squeezes (n_right* != n_left*) for the
+    one the object allows: exact equality rows leave no force, and the ray says so."""
+    n_r, n_l, _, _ = _off_symmetry_grips(0.0)
+    assert abs(n_r - n_l) > 1e-3  # the two grips really differ
+    sol = gf.solve(tendon_gripper(**OFF).problem, _load(0.0), method=method)
+    assert sol.status == "infeasible"
+
+
+@pytest.mark.parametrize("method", (*DECIDE, "barrier"))
+def test_a_tolerance_on_the_mechanism_admits_the_squeeze_both_fingers_allow(method):
+    """With |(N N^T (J^T lambda - tau_0))_j| <= e the exact methods find the least squeeze,
+    the hand-computed larger lower end of the two fingers' intervals (barrier, whose
+    objective is its own, a squeeze inside both); every relaxed row within e."""
+    e = 2e-4  # [N m]: wider than the fingers' mismatch
+    n_r, n_l, least, largest = _off_symmetry_grips(e)
+    assert min(n_r, n_l) < least < largest < max(n_r, n_l)
+    tg = tendon_gripper(**OFF, tolerance=e)
+    sol = gf.solve(tg.problem, _load(0.0), method=method)
+    assert sol.status == "optimal"
+    n = sol.normal_forces
+    np.testing.assert_allclose(n[0], n[1], rtol=1e-9)  # one squeeze: the object's balance
+    if method == "barrier":
+        assert least * (1 - 1e-9) <= n[0] <= largest * (1 + 1e-9)
+    else:
+        np.testing.assert_allclose(n, [least, least], rtol=1e-6)
+        assert sol.certificate.holds
+    rows = tg.problem.limit_rows
+    part = rows.equalities
+    assert part.stop - part.start == 4 and not rows.is_equality.any()  # a row per joint
+    residual = rows.values(sol.lam)[part] - 0.5 * (rows.lower[part] + rows.upper[part])
+    assert np.all(np.abs(residual) <= e * (1 + 1e-6))
+    if method != "barrier":
+        assert np.max(np.abs(residual)) > 0.99 * e  # the tolerance is what admits it
+
+
+def test_a_tolerance_must_be_a_finite_number_at_least_zero():
+    A = np.array([[0.01], [0.008]])
+    for bad in (-1e-3, float("nan"), float("inf"), "x", True):
+        with pytest.raises(InputError, match="tolerance"):
+            gf.Actuation(A, [0.0], [1.0], tolerance=bad)
+    assert "tolerance 0.001 N m" in repr(gf.Actuation(A, [0.0], [1.0], tolerance=1e-3))
+
+
 def test_barrier_refuses_equality_rows_by_name():
     tg = tendon_gripper()
     with pytest.raises(InputError, match="'barrier' takes an actuation's actuator limits but not"):

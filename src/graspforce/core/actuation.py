@@ -22,6 +22,11 @@ where Q = M^+ ((p + r), k), Q_u its first p rows, and N (k, k - p - r) an orthon
 of null(M^T): the joint torques the mechanism cannot make.  An underactuated hand has
 k - p - r > 0 such rows, which may fix its grip.  Dependent columns of M (redundant
 actuators, antagonistic tendons) would leave u undetermined and are refused.
+
+A ``tolerance`` e >= 0 [N m] relaxes the equality rows to |(N N^T (J^T lambda - tau_0))_j| <= e
+at every joint j (the torque the mechanism cannot make, per joint, at most e): a real mechanism absorbs a small mismatch by deflecting (a posture that came from a
+simulation is never exactly symmetric, and two fingers whose mechanisms each fix the same
+squeeze then disagree by micro-newton-metres).  With e = 0 (the default) they are exact.
 """
 
 from __future__ import annotations
@@ -44,6 +49,8 @@ class Actuation:
     couplings : (k, r) C, the joint-torque directions of rigid couplings (forces free), or
         ``None`` (no couplings).
     offset : (k,) tau_0, passive joint torques at the posture [N m], or ``None`` (zero).
+    tolerance : e >= 0 [N m], how far the torques the mechanism cannot make may stray from
+        the passive ones (module docstring; default 0: exact equality rows).
 
     Immutable: the arrays are read-only.
     """
@@ -55,6 +62,7 @@ class Actuation:
         upper: ArrayLike,
         couplings: ArrayLike | None = None,
         offset: ArrayLike | None = None,
+        tolerance: float = 0.0,
     ):
         A = check_matrix("actuation matrix A", matrix, (None, None))
         k, p = A.shape
@@ -79,6 +87,7 @@ class Actuation:
             C = check_matrix("couplings C", couplings, (k, None))
         tau0 = np.zeros(k) if offset is None else check_vector("offset tau_0 [N m]", offset, k)
         self.matrix, self.lower, self.upper, self.couplings, self.offset = A, lo, hi, C, tau0
+        self.tolerance = _tolerance(tolerance)
         self._solve_map, self._unreachable = _reduce(np.hstack([A, C]))
         for arr in (A, lo, hi, C, tau0, self._solve_map, self._unreachable):
             arr.setflags(write=False)
@@ -113,7 +122,8 @@ class Actuation:
     def __repr__(self) -> str:
         return (
             f"Actuation({self.n_joints} joints, {self.n_actuators} actuators, "
-            f"{self.n_couplings} couplings, {self.n_unreachable} unreachable directions)"
+            f"{self.n_couplings} couplings, {self.n_unreachable} unreachable directions"
+            + (f", tolerance {self.tolerance:g} N m)" if self.tolerance else ")")
         )
 
     # ----------------------------------------------------------------- rows on lambda
@@ -126,13 +136,26 @@ class Actuation:
         shift = Qu @ self.offset
         return self._checked(jacobian) @ Qu.T, self.lower + shift, self.upper + shift
 
-    def equality_rows(self, jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(J_N (m, k - p - r), b (k - p - r,)) with J_N^T lambda = b: tau in range(M) + tau_0.
+    def equality_rows(
+        self, jacobian: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(J_N (m, e), lower (e,), upper (e,)) with lower <= J_N^T lambda <= upper: tau in
+        range(M) + tau_0, exactly or within the tolerance.
 
-        J_N = J N, b = N^T tau_0; empty (m, 0) when M spans every joint torque.
+        Exact (tolerance 0): J_N = J N, lower = upper = N^T tau_0, e = k - p - r.  With a
+        tolerance t > 0, per joint j that the unreachable torques reach (P_jj > 0, P = N N^T
+        the projection onto them): J_N = J P_:,j, bounds (P tau_0)_j -/+ t, so that no joint
+        sees more than t [N m] of torque the mechanism cannot make (P, unlike N, does not
+        depend on the basis chosen for null(M^T)).  Empty (m, 0) when M spans every torque.
         """
-        N = self._unreachable
-        return self._checked(jacobian) @ N, N.T @ self.offset
+        N, J = self._unreachable, self._checked(jacobian)
+        if not self.tolerance:
+            b = N.T @ self.offset
+            return J @ N, b, b.copy()
+        P = N @ N.T
+        reach = np.flatnonzero(np.diag(P) > RANK_RTOL)
+        b = (P @ self.offset)[reach]
+        return J @ P[:, reach], b - self.tolerance, b + self.tolerance
 
     def actuator_forces(self, torques: np.ndarray) -> np.ndarray:
         """u = Q_u (tau - tau_0) (p,): the actuator forces that make the joint torques tau."""
@@ -149,6 +172,17 @@ class Actuation:
                 f"{jacobian.shape[1]} joint columns"
             )
         return jacobian
+
+
+def _tolerance(value: object) -> float:
+    """The equality rows' tolerance e [N m]: a finite number >= 0."""
+    try:
+        e = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        e = float("nan")
+    if isinstance(value, bool) or not (np.isfinite(e) and e >= 0):
+        raise InputError(f"actuation tolerance [N m] must be a finite number >= 0, got {value!r}")
+    return e
 
 
 def _reduce(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -191,7 +225,9 @@ class LimitRows:
     - rows ``actuators`` (k..k+p): J_u^T lambda within u_L + Q_u tau_0 .. u_U + Q_u tau_0,
       i.e. u_L <= u <= u_U (:meth:`Actuation.limit_rows`; in each actuator's unit);
     - rows ``equalities`` (k+p..n): J_N^T lambda = N^T tau_0, lower == upper
-      (:meth:`Actuation.equality_rows`; the torques the mechanism cannot make).
+      (:meth:`Actuation.equality_rows`; the torques the mechanism cannot make), or within
+      (P tau_0)_j -/+ e, one row per joint the unreachable torques reach, when the actuation
+      has a tolerance e > 0 (then ordinary two-sided rows: :attr:`is_equality` is False).
 
     Without an actuation n = k and the rows are exactly the torque limits, so a consumer
     that handles torque rows through this object handles actuators for free.  An equality
@@ -231,9 +267,11 @@ class LimitRows:
 
     @property
     def is_equality(self) -> np.ndarray:
-        """(n,) bool: the equality rows."""
+        """(n,) bool: the exact equality rows (lower == upper; none when relaxed by a
+        tolerance)."""
         out = np.zeros(self.n_rows, dtype=bool)
-        out[self.equalities] = True
+        part = self.equalities
+        out[part] = self.lower[part] == self.upper[part]
         return out
 
     def values(self, lam: np.ndarray) -> np.ndarray:
@@ -263,10 +301,10 @@ def limit_rows(
     p = 0
     if actuation is not None:
         Ju, lo, hi = actuation.limit_rows(jacobian)
-        JN, b = actuation.equality_rows(jacobian)
+        JN, e_lo, e_hi = actuation.equality_rows(jacobian)
         mats += [Ju, JN]
-        lows += [lo, b]
-        ups += [hi, b]
+        lows += [lo, e_lo]
+        ups += [hi, e_hi]
         p = actuation.n_actuators
     return LimitRows(
         np.ascontiguousarray(np.hstack(mats)), np.concatenate(lows), np.concatenate(ups), k, p

@@ -249,15 +249,18 @@ def _empty_limit(p: ForceProblem, name: str, of: str) -> LinearLimit:
     return LinearLimit(name, sparse.csr_matrix((0, p.n_vars)), empty, empty.astype(int), of, empty)
 
 
-def _row_limit(p: ForceProblem, name: str, part: slice, side: str, of: str) -> LinearLimit:
+def _row_limit(
+    p: ForceProblem, name: str, part: slice, side: str, of: str, keep: np.ndarray | None = None
+) -> LinearLimit:
     """sign R_:,j^T lambda <= sign bound_j over the rows ``part`` of ``p.limit_rows`` where
-    the bound is finite (:func:`torque_rows`; sign +1 for the "upper" side, -1 "lower");
-    ``index`` counts within the part (joint j, actuator j)."""
+    the bound is finite (and ``keep``, a mask over the part, holds) (:func:`torque_rows`; sign
+    +1 for the "upper" side, -1 "lower"); ``index`` counts within the part (joint j,
+    actuator j)."""
     rows = p.limit_rows
     if not rows.n_rows or part.stop == part.start:
         return _empty_limit(p, name, of)
     bound = (rows.upper if side == "upper" else rows.lower)[part]
-    idx = np.flatnonzero(np.isfinite(bound))
+    idx = np.flatnonzero(np.isfinite(bound) & (True if keep is None else keep))
     A, b, scale = torque_rows(rows.matrix[:, part], bound, 1.0 if side == "upper" else -1.0, idx)
     return LinearLimit(name, sparse.csr_matrix(A), b, idx, of, scale)
 
@@ -294,9 +297,29 @@ def equality(p: ForceProblem) -> LinearLimit:
     if part.stop == part.start:
         return _empty_limit(p, "equality", "equality")
     b = rows.upper[part]
-    idx = np.flatnonzero((rows.scale[part] > 0) | (b != 0))
+    exact = rows.is_equality[part]
+    idx = np.flatnonzero(exact & ((rows.scale[part] > 0) | (b != 0)))
     A, rhs, scale = torque_rows(rows.matrix[:, part], b, 1.0, idx)
     return LinearLimit("equality", sparse.csr_matrix(A), rhs, idx, "equality", scale)
+
+
+def _relaxed(p: ForceProblem) -> np.ndarray:
+    """Mask over the equality part: the rows relaxed by the actuation's tolerance."""
+    rows = p.limit_rows
+    return ~rows.is_equality[rows.equalities]
+
+
+def equality_upper(p: ForceProblem) -> LinearLimit:
+    """J_N^T lambda <= N^T tau_0 + e: the unreachable torques' upper side when the actuation
+    has a tolerance e > 0 (:class:`graspforce.Actuation`; none otherwise)."""
+    rows = p.limit_rows
+    return _row_limit(p, "equality_upper", rows.equalities, "upper", "equality", _relaxed(p))
+
+
+def equality_lower(p: ForceProblem) -> LinearLimit:
+    """-J_N^T lambda <= -(N^T tau_0 - e): their lower side."""
+    rows = p.limit_rows
+    return _row_limit(p, "equality_lower", rows.equalities, "lower", "equality", _relaxed(p))
 
 
 def min_normal(p: ForceProblem) -> LinearLimit:
@@ -320,14 +343,16 @@ _MULTIPLIER = {
     "torque_lower": "nu_lower",
     "actuator_upper": "nu_upper",
     "actuator_lower": "nu_lower",
+    "equality_upper": "nu_upper",
+    "equality_lower": "nu_lower",
     "min_normal": "nu_min",
     "max_normal": "nu_max",
 }
 
 #: The linear constraint kinds, in row order (the equality rows first: they join the
 #: equilibrium's zero cone).
-LIMITS = (equality, torque_upper, torque_lower, actuator_upper, actuator_lower, min_normal,
-          max_normal)  # fmt: skip
+LIMITS = (equality, torque_upper, torque_lower, actuator_upper, actuator_lower, equality_upper,
+          equality_lower, min_normal, max_normal)  # fmt: skip
 
 
 # ------------------------------------------------------------------------------ the form

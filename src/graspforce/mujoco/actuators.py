@@ -385,8 +385,10 @@ def _implicit_channels(m, hand):
 
 
 def read_actuation(hand, d, *, hand_weight: bool = True, coupling_rtol: float = 0.1,
-                   warn: bool = True) -> HandActuation:  # fmt: skip
-    """The hand's actuation at the posture of ``d`` (forwarded) (module docstring)."""
+                   warn: bool = True, tolerance: float = 0.0) -> HandActuation:  # fmt: skip
+    """The hand's actuation at the posture of ``d`` (forwarded) (module docstring);
+    ``tolerance`` [N m]: :class:`graspforce.Actuation`'s, on the torques the mechanism
+    cannot make."""
     mj = mujoco()
     m = hand.model
     dofs = np.asarray(hand.dof_adr)
@@ -414,7 +416,7 @@ def read_actuation(hand, d, *, hand_weight: bool = True, coupling_rtol: float = 
         kept, redundant = _independent(A, couplings)
         C = np.column_stack([c for _, c in kept]) if kept else None
         act = Actuation(A, [c[3] for c in chans], [c[4] for c in chans], couplings=C,
-                        offset=spring + weight)  # fmt: skip
+                        offset=spring + weight, tolerance=tolerance)  # fmt: skip
     names = [c[0] for c in chans]
     unbounded = [c[0] for c in chans if not (np.isfinite(c[3]) and np.isfinite(c[4]))]
     MC = np.column_stack([A] + [c for _, c in kept]) if kept else A

@@ -24,7 +24,6 @@ weight ``[m·g_model; 0]`` with ``g_model = opt.gravity``.
 from __future__ import annotations
 
 import copy
-import warnings
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -456,6 +455,7 @@ def grasp_at(
     tolerance: float | None = None,
     distance: float | None = None,
     limit_tolerance: float = 0.05,
+    mechanism_tolerance: float = 0.0,
     gravity=None,
     hand_weight: bool = True,
     name: str | None = None,
@@ -486,6 +486,12 @@ def grasp_at(
             add a contact at the midpoint of their closest points.
         limit_tolerance: a posture may pass a joint limit by this fraction of the joint's
             range (MuJoCo's soft limits let a servo pass a limit slightly; default 0.05).
+        mechanism_tolerance: [N m] per joint, how much torque the mechanism cannot make
+            (an underactuated hand's equality rows) the plan may leave for the hand's
+            compliance to absorb (:class:`graspforce.Actuation` ``tolerance``; default 0:
+            exact). A posture that came from a simulation is never exactly symmetric: two
+            fingers whose mechanisms each fix the squeeze then disagree slightly, and the
+            exact rows admit no force at all.
         gravity: optional (3,) gravity [m/s²] replacing the scene's (the object's weight,
             the hand's own weight in τ_0 and :func:`verify` follow it).
         hand_weight: count the hand's own weight in the passive torques τ_0.
@@ -551,7 +557,7 @@ def grasp_at(
     jac = hand.contact_jacobian(
         d, bodies, [c.position for c in cs], [c.frame for c in cs], [c.model for c in cs]
     )
-    ha = read_actuation(hand, d, hand_weight=hand_weight)
+    ha = read_actuation(hand, d, hand_weight=hand_weight, tolerance=mechanism_tolerance)
     problem = _force_problem(grasp, jac, ha.actuation)
     gvec = np.array(m.opt.gravity, dtype=float)
     local = []
@@ -580,23 +586,7 @@ def grasp_at(
         contact_geoms=info,
         source=source,
     )
-    _warn_indeterminate(sc)
     return sc
-
-
-#: (source, object, contact bodies, d) already warned about
-_WARNED_INDETERMINATE: set = set()
-
-
-def _warn_indeterminate(sc: MujocoScenario) -> None:
-    """Warn once per model, object, contact set and dimension that λ is not what the controls
-    fix (:attr:`MujocoScenario.indeterminate`)."""
-    d = sc.indeterminate.shape[1]
-    key = (sc.hand.source, sc.object_name, tuple(sc.contact_bodies), d)
-    if d == 0 or key in _WARNED_INDETERMINATE:
-        return
-    _WARNED_INDETERMINATE.add(key)
-    warnings.warn(f"{sc.hand.source}: {sc.indeterminacy_note()}", stacklevel=3)
 
 
 def _with_gravity(hand: MujocoHand, gravity) -> MujocoHand:

@@ -112,7 +112,8 @@ class KernelRows(NamedTuple):
 
 
 #: the conic form's blocks the kernel takes as its rows a^T x <= c, in order (kind rank)
-_KERNEL_BLOCKS = ("torque_upper", "torque_lower", "actuator_upper", "actuator_lower")
+_KERNEL_BLOCKS = ("torque_upper", "torque_lower", "actuator_upper", "actuator_lower",
+                  "equality_upper", "equality_lower")  # fmt: skip
 
 
 def _torque_rows(form: ConicForm, winv: np.ndarray) -> KernelRows:

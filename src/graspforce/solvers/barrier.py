@@ -141,12 +141,13 @@ class BarrierSolver(MethodSolver):
         internal_basis: ArrayLike | None = None,
     ) -> None:
         super().__init__(problem)
-        if problem.limit_rows.n_equalities:
+        exact = int(problem.limit_rows.is_equality.sum())
+        if exact:
             # a barrier needs an interior: the equality rows (lower == upper) have none
             raise InputError(
                 "method 'barrier' takes an actuation's actuator limits but not its equality "
-                f"rows ({problem.limit_rows.n_equalities} here: the joint torques an "
-                "underactuated mechanism cannot make); use method='socp' for this problem"
+                f"rows ({exact} here: the joint torques an underactuated mechanism cannot "
+                "make); use method='socp', or give the Actuation a tolerance > 0"
             )
         for name, v in (("f_min", f_min), ("f_max", f_max)):
             if v is not None and (not np.isfinite(v) or v < 0):
