@@ -61,8 +61,6 @@ def tendon_gripper(
             J[3 * i : 3 * i + 3, 2 * i + j] = grasp.frames[i].T @ np.cross(z, r)
     A = np.zeros((4, 2))
     A[0:2, 0] = A[2:4, 1] = (r1, r2)
-    act = gf.Actuation(
-        A, [0.0, 0.0], [u_max, u_max], offset=[0.0, s, 0.0, s], tolerance=tolerance
-    )
+    act = gf.Actuation(A, [0.0, 0.0], [u_max, u_max], offset=[0.0, s, 0.0, s], tolerance=tolerance)
     grip = r1 * s / (r1 * l2 - r2 * l1)
     return TendonGripper(gf.ForceProblem(grasp, jacobian=J, actuation=act), grip, l1 * grip / r1)

@@ -23,10 +23,14 @@ of null(M^T): the joint torques the mechanism cannot make.  An underactuated han
 k - p - r > 0 such rows, which may fix its grip.  Dependent columns of M (redundant
 actuators, antagonistic tendons) would leave u undetermined and are refused.
 
-A ``tolerance`` e >= 0 [N m] relaxes the equality rows to |(N N^T (J^T lambda - tau_0))_j| <= e
-at every joint j (the torque the mechanism cannot make, per joint, at most e): a real mechanism absorbs a small mismatch by deflecting (a posture that came from a
-simulation is never exactly symmetric, and two fingers whose mechanisms each fix the same
-squeeze then disagree by micro-newton-metres).  With e = 0 (the default) they are exact.
+A ``tolerance`` e >= 0 [N m] relaxes the equality rows to
+
+    |(N N^T (J^T lambda - tau_0))_j| <= e        at every joint j
+
+(the torque the mechanism cannot make, per joint, at most e): a real mechanism absorbs a
+small mismatch by deflecting (a posture that came from a simulation is never exactly
+symmetric, and two fingers whose mechanisms each fix the same squeeze then disagree by
+micro-newton-metres).  With e = 0 (the default) they are exact.
 """
 
 from __future__ import annotations
@@ -136,9 +140,7 @@ class Actuation:
         shift = Qu @ self.offset
         return self._checked(jacobian) @ Qu.T, self.lower + shift, self.upper + shift
 
-    def equality_rows(
-        self, jacobian: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def equality_rows(self, jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(J_N (m, e), lower (e,), upper (e,)) with lower <= J_N^T lambda <= upper: tau in
         range(M) + tau_0, exactly or within the tolerance.
 
