@@ -194,7 +194,9 @@ def test_shadow_contacts_are_mujocos(shadow_closed):
 # +z and (-0.03, 0.69, 0.01) N under +y, against its 0.70 N weight: released, it goes.  Not
 # the friction cone (elliptic cones, friction_safety 1.73, no-slip: still dropped), not the
 # servos' compliance (force-source controls, the closed loop mujoco.hold: still dropped); the
-# fixture's closing servos themselves drop the block when closed under +z or +y gravity.
+# fixture's closing servos themselves drop the block when closed under +z or +y gravity.  A
+# Powell search over all 20 controls finds, under +z, controls that pass the 0.4 s check but
+# slip away within 2 s, and none over a 2 s window (docs/hands/shadow.md): no hold to offer.
 _DROPS = {(0, 0, 9.81), (0, 9.81, 0)}
 
 
