@@ -115,3 +115,39 @@ def test_indeterminate_needs_a_jacobian():
 
     with pytest.raises(InputError, match="Jacobian"):
         indeterminate_forces(gf.ForceProblem(_pinch().grasp))
+
+
+def test_rigid_couplings_are_the_limit_of_a_stiff_coupling_spring():
+    """A rigid coupling C^T delta q = 0 (free force eta) is the limit of a joint spring
+    kappa C C^T as kappa grows: the same contact and grasp stiffness and the same
+    controllable internal forces, to 1e-6 at kappa = 1e9 x K_q."""
+    rng = np.random.default_rng(3)
+    cs = []
+    for a in (0.0, 2.0, 4.1):
+        u = np.array([np.cos(a), np.sin(a), 0.2 * rng.normal()])
+        u /= np.linalg.norm(u)
+        cs.append(gf.Contact(0.03 * u, -u, 0.8))
+    grasp = gf.Grasp(cs)
+    k = 6
+    J = rng.normal(scale=0.03, size=(9, k))
+    A = rng.normal(size=(k, 3))
+    C = rng.normal(size=(k, 1))
+    Kq = np.diag(rng.uniform(1.0, 10.0, k))
+    Ks = contact_stiffness(gf.ForceProblem(grasp, jacobian=J), 2000.0, 800.0)
+    coupled = gf.ForceProblem(
+        grasp, jacobian=J, actuation=gf.Actuation(A, -np.ones(3), np.ones(3), couplings=C)
+    )
+    springy = gf.ForceProblem(grasp, jacobian=J, actuation=gf.Actuation(A, -np.ones(3), np.ones(3)))
+    rigid = compliance(coupled, Ks, Kq)
+    stiff = compliance(springy, Ks, Kq + 1e9 * 10.0 * C @ C.T)
+    np.testing.assert_allclose(rigid.contact, stiff.contact, rtol=1e-6, atol=1e-6 * KN)
+    np.testing.assert_allclose(rigid.grasp, stiff.grasp, rtol=1e-6, atol=1e-6 * KN)
+    proj = [E @ E.T for E in (rigid.controllable, stiff.controllable)]
+    assert rigid.controllable.shape == stiff.controllable.shape
+    np.testing.assert_allclose(proj[0], proj[1], atol=1e-6)
+    # the coupling matters: without it (or its spring) the stiffness is another
+    free = compliance(springy, Ks, Kq)
+    assert np.abs(free.contact - rigid.contact).max() > 1e-3 * np.abs(rigid.contact).max()
+    # a reference motion along the coupling's forbidden direction changes no force
+    forbidden = np.linalg.solve(Kq, C[:, 0])  # K_q^-1 C: Pi removes it entirely
+    np.testing.assert_allclose(rigid.P @ forbidden, 0.0, atol=1e-9)

@@ -25,6 +25,16 @@ grasp centre to contact displacements, K_s the contact stiffness and K_q the joi
   actuation (:class:`graspforce.Actuation`, tau = A u + tau_0) the actuators move the joint
   references by delta q_r = K_q^-1 A delta u, and the controllable internal forces are
   range(P K_q^-1 A): fewer for an underactuated hand (SynGrasp: P S for synergies S).
+* Rigid couplings (the actuation's C, k x r: fixed tendons, joint equalities) hold
+  C^T delta q = 0 with free forces delta eta.  The joint balance J^T delta lambda =
+  K_q (delta q_r - delta q) + C delta eta then gives delta q = Pi delta q_r - S J^T delta
+  lambda with
+
+      W = (C^T K_q^-1 C)^-1,   Pi = I - K_q^-1 C W C^T,   S = K_q^-1 - K_q^-1 C W C^T K_q^-1,
+
+  so every formula above holds with J K_q^-1 J^T -> J S J^T (the joints' compliance on the
+  motions the couplings allow) and J -> J Pi in P (the part of a reference motion the
+  couplings let through).  Without couplings W is empty, Pi = I and S = K_q^-1.
 
 Parametrisation of the stiffnesses (:func:`contact_stiffness`): per contact a normal k_n
 [N/m], a tangential k_t [N/m] (both tangent axes) and, for soft contacts, a torsional
@@ -130,29 +140,38 @@ def compliance(problem: ForceProblem, contact: ArrayLike, joint: ArrayLike) -> C
         else contact_stiffness(p, contact)
     )
     Kq = _matrix("joint stiffness K_q", joint, k, "k_q [N m/rad]")
-    C = np.linalg.inv(Ks) + J @ np.linalg.solve(Kq, J.T)
-    Kc = np.linalg.inv(C)
+    Pi, S = _coupled(p, Kq)
+    Kc = np.linalg.inv(np.linalg.inv(Ks) + J @ S @ J.T)
     Kc = 0.5 * (Kc + Kc.T)
     G = p.G
     KG = G @ Kc @ G.T
-    P = (np.eye(m) - Kc @ G.T @ np.linalg.pinv(KG, rcond=1e-10, hermitian=True) @ G) @ Kc @ J
+    P = (np.eye(m) - Kc @ G.T @ np.linalg.pinv(KG, rcond=1e-10, hermitian=True) @ G) @ Kc @ J @ Pi
     return Compliance(Kc, 0.5 * (KG + KG.T), P, _range(_commanded(p, P, Kq)), p.null_space.copy())
+
+
+def _coupled(p: ForceProblem, Kq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Pi (k, k), S (k, k)) of the module docstring for the actuation's rigid couplings C:
+    the reference motions they let through and the joints' compliance on the motions they
+    allow (Pi = I, S = K_q^-1 without couplings)."""
+    k = Kq.shape[0]
+    Kinv = np.linalg.inv(Kq)
+    act = p.actuation
+    if act is None or not act.n_couplings:
+        return np.eye(k), Kinv
+    C = act.couplings
+    KC = Kinv @ C
+    W = np.linalg.inv(C.T @ KC)  # (r, r): C has full column rank (Actuation checks [A C])
+    return np.eye(k) - KC @ W @ C.T, Kinv - KC @ W @ KC.T
 
 
 def _commanded(p: ForceProblem, P: np.ndarray, Kq: np.ndarray) -> np.ndarray:
     """The map from what the hand commands to delta lambda: P (m, k) for joint references,
     or with an actuation P K_q^-1 A (m, p): an actuator force change delta u moves the joint
     references by K_q^-1 A delta u, so an underactuated hand (p < k) controls fewer internal
-    forces (SynGrasp's synergies: P S).  Rigid couplings would constrain the joint motion
-    itself, which this linear model does not pose: refused."""
+    forces (SynGrasp's synergies: P S); P already carries the couplings' Pi."""
     act = p.actuation
     if act is None:
         return P
-    if act.n_couplings:
-        raise InputError(
-            "compliance does not model an actuation's rigid couplings (C) yet; "
-            f"this one has {act.n_couplings}"
-        )
     return P @ np.linalg.solve(Kq, act.matrix)
 
 
