@@ -24,7 +24,6 @@ keyframe ``grasp`` holds the posture. Hand and object geoms collide with each ot
 from __future__ import annotations
 
 import os
-import xml.etree.ElementTree as ET
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -34,21 +33,17 @@ from graspforce.errors import InputError
 from graspforce.hand.dh import dh_transform
 from graspforce.io.atomic import write_text
 
+from .builder import Mjcf, box, capsule, free_object, hinge, site
+
 __all__ = ["export", "to_mjcf"]
 
-
-def _num(x) -> str:
-    return " ".join(repr(float(v)) for v in np.atleast_1d(x))
+HAND = {"class": "hand"}
 
 
-def _quat(r) -> str:
+def _quat(r) -> np.ndarray:
+    """w x y z of the rotation matrix ``r``."""
     x, y, z, w = Rotation.from_matrix(np.asarray(r, dtype=float)).as_quat()
-    return _num([w, x, y, z])
-
-
-def _pose(el, t):
-    el.set("pos", _num(t[:3, 3]))
-    el.set("quat", _quat(t[:3, :3]))
+    return np.array([w, x, y, z])
 
 
 def _dh_const(j) -> np.ndarray:
@@ -64,13 +59,16 @@ def _link_names(hand, digit: str) -> dict[int, str]:
     return names
 
 
-def _capsule(body, name, seg, c):
+def _bone(body, name, seg, c):
     a = c[:3, :3] @ seg.start + c[:3, 3]
-    b = c[:3, 3]
-    ET.SubElement(
-        body, "geom", name=name, type="capsule", size=_num(seg.radius),
-        fromto=_num(np.concatenate([a, b])), **{"class": "hand"},
-    )  # fmt: skip
+    capsule(body, np.concatenate([a, c[:3, 3]]), seg.radius, name=name, **HAND)
+
+
+def _dh_body(parent, name, t, j):
+    """The body of DH joint ``j`` at the pose ``t`` in ``parent``, with its hinge about z."""
+    body = Mjcf.body(parent, name, pos=t[:3, 3], quat=_quat(t[:3, :3]))
+    hinge(body, j.name, "0 0 1", [j.lower, j.upper])
+    return body
 
 
 def _chain(parent, hand, digit: str):
@@ -80,15 +78,10 @@ def _chain(parent, hand, digit: str):
     bodies, t = {}, chain.base
     body = parent
     for i, j in enumerate(chain.joints, start=1):
-        body = ET.SubElement(body, "body", name=names[i])
-        _pose(body, t)
-        ET.SubElement(
-            body, "joint", name=j.name, type="hinge", axis="0 0 1",
-            range=_num([j.lower, j.upper]),
-        )  # fmt: skip
+        body = _dh_body(body, names[i], t, j)
         c = _dh_const(j)
         if i in segs:
-            _capsule(body, f"{digit}_{segs[i][0]}", segs[i][1], c)
+            _bone(body, f"{digit}_{segs[i][0]}", segs[i][1], c)
         bodies[i] = (body, c)
         t = c
     return bodies
@@ -98,55 +91,45 @@ def _forearm(palm, hand):
     body = palm
     t = hand.wrist.base
     for i, j in enumerate(hand.wrist.joints, start=1):
-        body = ET.SubElement(body, "body", name="forearm" if i == 2 else f"wrist_link{i}")
-        _pose(body, t)
-        ET.SubElement(
-            body, "joint", name=j.name, type="hinge", axis="0 0 1",
-            range=_num([j.lower, j.upper]),
-        )  # fmt: skip
+        body = _dh_body(body, "forearm" if i == 2 else f"wrist_link{i}", t, j)
         t = _dh_const(j)
-    ET.SubElement(
-        body, "geom", name="forearm", type="capsule", size=_num(0.3 * hand.breadth),
-        fromto=_num([0, 0, 0, *(t[:3, 3] * 0.25)]), **{"class": "hand"},
-    )  # fmt: skip
+    capsule(body, [0, 0, 0, *(t[:3, 3] * 0.25)], 0.3 * hand.breadth, name="forearm", **HAND)
 
 
 def _palm(world, hand):
-    palm = ET.SubElement(world, "body", name="palm", pos="0 0 0")
+    palm = Mjcf.body(world, "palm", pos="0 0 0")
     o = hand.palm.outline
     lo, hi = o.min(axis=0), o.max(axis=0)
     z0, z1 = hand.palm.surface_z - hand.palm.thickness, hand.palm.surface_z
-    ET.SubElement(
-        palm, "geom", name="palm", type="box",
-        pos=_num([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (z0 + z1) / 2]),
-        size=_num([(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, (z1 - z0) / 2]),
-        **{"class": "hand"},
-    )  # fmt: skip
+    box(
+        palm,
+        [(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, (z1 - z0) / 2],
+        name="palm",
+        pos=[(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (z0 + z1) / 2],
+        **HAND,
+    )
     return palm
 
 
 def _object(world, sc):
     obj = sc.object
-    body = ET.SubElement(world, "body", name="object")
-    body.set("pos", _num(obj.position))
-    body.set("quat", _quat(obj.rotation))
-    ET.SubElement(body, "freejoint", name="object_free")
-    kind = ContactModel.parse(sc.model)
-    mu_t = sc.torsion if kind.soft else 0.0
-    attrs = {
-        "name": "object", "mass": _num(obj.mass), "friction": _num([sc.mu, mu_t, 1e-4]),
-        "condim": str(kind.size), "priority": "1", "contype": "1", "conaffinity": "2",
-        "rgba": "0.85 0.6 0.2 0.6",
-    }  # fmt: skip
     kind = type(obj).__name__
     if kind == "Box":
-        attrs.update(type="box", size=_num(obj.half))
+        shape, size = "box", obj.half
     elif kind == "Cylinder":
-        attrs.update(type="cylinder", size=_num([obj.radius, obj.length / 2]))
+        shape, size = "cylinder", [obj.radius, obj.length / 2]
     else:
         raise InputError(f"cannot export an object of type {kind} (box or cylinder only)")
-    ET.SubElement(body, "geom", **attrs)
-    return np.concatenate([obj.position, [float(v) for v in _quat(obj.rotation).split()]])
+    contact = ContactModel.parse(sc.model)
+    mu_t = sc.torsion if contact.soft else 0.0
+    quat = _quat(obj.rotation)
+    free_object(
+        world, "object", shape, size, pos=obj.position, quat=quat, joint="object_free",
+        geom_name="object", mass=obj.mass, friction=[sc.mu, mu_t, 1e-4],
+        condim=str(contact.size), priority="1", contype="1", conaffinity="2",
+        rgba="0.85 0.6 0.2 0.6",
+    )  # fmt: skip
+    return np.concatenate([obj.position, quat])
 
 
 def _sites(bodies, palm, sc):
@@ -163,10 +146,9 @@ def _sites(bodies, palm, sc):
             r_link = f[:3, :3]
         n_loc = rot @ (r_link.T @ c.frame[:, 0])
         t_loc = rot @ (r_link.T @ c.frame[:, 1])
-        ET.SubElement(
-            parent, "site", name=f"contact_{i}", size="0.002",
-            pos=_num(ct[:3, :3] @ cp.p_local + ct[:3, 3]),
-            xyaxes=_num(np.concatenate([n_loc, t_loc])), rgba="1 0 0 1",
+        site(
+            parent, f"contact_{i}", ct[:3, :3] @ cp.p_local + ct[:3, 3], size="0.002",
+            xyaxes=np.concatenate([n_loc, t_loc]), rgba="1 0 0 1",
         )  # fmt: skip
 
 
@@ -184,35 +166,27 @@ def to_mjcf(sc) -> str:
     """The MJCF text of a scenario (module docstring)."""
     _check_scenario(sc)
     hand = sc.hand
-    root = ET.Element("mujoco", model=f"graspforce_{sc.name}_{sc.model}")
-    ET.SubElement(
-        root, "compiler", angle="radian", autolimits="true", boundmass="1e-4", boundinertia="1e-9"
+    doc = Mjcf(
+        f"graspforce_{sc.name}_{sc.model}",
+        compiler={"angle": "radian", "autolimits": "true", "boundmass": "1e-4",
+                  "boundinertia": "1e-9"},
+        option={"timestep": "0.0005", "cone": "elliptic", "noslip_iterations": "20",
+                "gravity": 9.81 * np.asarray(sc.gravity)},
+    )  # fmt: skip
+    doc.default(
+        "hand",
+        geom={"contype": "2", "conaffinity": "1", "density": "1100", "rgba": "0.9 0.75 0.65 1"},
+        joint={"damping": "0.001", "armature": "1e-5"},
     )
-    ET.SubElement(
-        root,
-        "option",
-        timestep="0.0005",
-        cone="elliptic",
-        noslip_iterations="20",
-        gravity=_num(9.81 * np.asarray(sc.gravity)),
-    )
-    default = ET.SubElement(root, "default")
-    dh = ET.SubElement(default, "default", **{"class": "hand"})
-    ET.SubElement(dh, "geom", contype="2", conaffinity="1", density="1100", rgba="0.9 0.75 0.65 1")
-    ET.SubElement(dh, "joint", damping="0.001", armature="1e-5")
-    world = ET.SubElement(root, "worldbody")
-    palm = _palm(world, hand)
+    palm = _palm(doc.worldbody, hand)
     _forearm(palm, hand)
     bodies = {d: _chain(palm, hand, d) for d in hand.fingers}
     _sites(bodies, palm, sc)
-    obj_qpos = _object(world, sc)
-    act = ET.SubElement(root, "actuator")
+    obj_qpos = _object(doc.worldbody, sc)
     for name, lo, hi in zip(hand.joint_names, hand.torque_lower, hand.torque_upper):
-        ET.SubElement(act, "motor", name=name, joint=name, gear="1", ctrlrange=_num([lo, hi]))
-    key = ET.SubElement(root, "keyframe")
-    ET.SubElement(key, "key", name="grasp", qpos=_num(np.concatenate([sc.q, obj_qpos])))
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
+        doc.motor(name=name, joint=name, gear="1", ctrlrange=[lo, hi])
+    doc.key("grasp", np.concatenate([sc.q, obj_qpos]))
+    return doc.to_xml()
 
 
 def export(scenario, path) -> str:

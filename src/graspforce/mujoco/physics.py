@@ -401,37 +401,27 @@ def _paper_sim(sc, opts, geometry: str) -> _Sim:
     return _hand_sim(msc, np.asarray(sc.problem.jacobian), opts, _spec_of(hand), geometry)
 
 
-def _v(x) -> str:
-    return " ".join(repr(float(v)) for v in np.atleast_1d(x))
-
-
 def _pad_xml(problem: ForceProblem, mass: float, r: float) -> str:
     """Pads on slide joints along the normals; the object a body with one plate per contact."""
+    from .builder import Mjcf, box, freejoint, inertial, slide, sphere
+
     grasp = problem.grasp
     c0 = np.asarray(grasp.center, dtype=float)
     far = max(0.01, max(np.linalg.norm(c.position - c0) for c in grasp.contacts))
-    inertia = 0.4 * mass * far**2
-    pads, plates = [], []
+    doc = Mjcf("graspforce_pads")
+    pads = doc.body(doc.worldbody, "pads")
+    obj = doc.body(doc.worldbody, "object", pos=c0)
+    freejoint(obj)
+    inertial(obj, mass, [0.4 * mass * far**2] * 3)
     for i, c in enumerate(grasp.contacts, start=1):
         n, t, o = c.frame[:, 0], c.frame[:, 1], c.frame[:, 2]
+        pad = doc.body(pads, f"pad_{i}", pos=c.position - r * n)
+        slide(pad, f"pad_{i}", n, damping="0.01")
+        sphere(pad, r, mass="0.01")
         # plate 1 mm thick, its outer face through the contact point, its z axis along n
-        plates.append(
-            f'<geom name="plate_{i}" type="box" size="{_v([4 * r, 4 * r, 0.0005])}" '
-            f'pos="{_v(c.position - c0 + 0.0005 * n)}" xyaxes="{_v(np.concatenate([t, o]))}"/>'
-        )
-        pads.append(
-            f'<body name="pad_{i}" pos="{_v(c.position - r * n)}">'
-            f'<joint name="pad_{i}" type="slide" axis="{_v(n)}" damping="0.01"/>'
-            f'<geom type="sphere" size="{_v(r)}" mass="0.01"/></body>'
-        )
-    return (
-        '<mujoco model="graspforce_pads"><worldbody><body name="pads">'
-        + "".join(pads)
-        + f'</body><body name="object" pos="{_v(c0)}"><freejoint/>'
-        f'<inertial pos="0 0 0" mass="{_v(mass)}" diaginertia="{_v([inertia] * 3)}"/>'
-        + "".join(plates)
-        + "</body></worldbody></mujoco>"
-    )
+        box(obj, [4 * r, 4 * r, 0.0005], name=f"plate_{i}", pos=c.position - c0 + 0.0005 * n,
+            xyaxes=np.concatenate([t, o]))  # fmt: skip
+    return doc.to_xml()
 
 
 def _pad_sim(problem: ForceProblem, wrench, mass, opts) -> _Sim:
