@@ -41,172 +41,169 @@ import mujoco
 import numpy as np
 from scipy.optimize import least_squares
 
+from graspforce.mujoco.builder import (
+    Mjcf,
+    box,
+    capsule,
+    cylinder,
+    free_object,
+    hinge,
+    num,
+    site,
+    sphere,
+)
 
-def _v(x) -> str:
-    return " ".join(f"{float(v):.10g}" for v in np.atleast_1d(x))
+HAND_RGBA = "0.3 0.3 0.35 1"
+#: a cylinder lying along y (its axis turned from z by 90 degrees about x)
+ALONG_Y = "0.7071068 0.7071068 0 0"
+
+
+def _link(parent, name, pos, joint, axis, range_, length, radius, **joint_attrs):
+    """A body at ``pos`` with one hinge and a capsule from its origin ``length`` along z."""
+    body = Mjcf.body(parent, name, pos=pos)
+    hinge(body, joint, axis, range_, **joint_attrs)
+    capsule(body, [0, 0, 0, 0, 0, length], radius)
+    return body
+
+
+def _fingertip(body, name, z, radius):
+    """The fingertip sphere ``NAME_pad`` and its centre site ``NAME_tipc`` at height z."""
+    sphere(body, radius, name=f"{name}_pad", pos=[0, 0, z])
+    site(body, f"{name}_tipc", [0, 0, z])
 
 
 # -- the three-finger gripper -------------------------------------------------------------
-def _gripper_finger(name, x, y, sign):
+def _gripper_finger(palm, name, x, y, sign):
     """A planar finger at (x, y) flexing toward -sign·x (sign = +1 on +x)."""
-    axis = f"0 {-sign} 0"  # positive flexion turns +z toward -sign x
-    return f"""
-      <body name="{name}_base" pos="{_v([x, y, 0.01])}">
-        <joint name="{name}_j1" axis="{axis}" range="-0.3 1.6"/>
-        <geom type="capsule" fromto="0 0 0 0 0 0.05" size="0.008"/>
-        <body name="{name}_mid" pos="0 0 0.05">
-          <joint name="{name}_j2" axis="{axis}" range="-0.3 1.8"/>
-          <geom type="capsule" fromto="0 0 0 0 0 0.04" size="0.008"/>
-          <body name="{name}_tip" pos="0 0 0.04">
-            <joint name="{name}_j3" axis="{axis}" range="-0.3 1.8" actuatorfrclimited="true"
-                   actuatorfrcrange="-0.6 0.6"/>
-            <geom type="capsule" fromto="0 0 0 0 0 0.02" size="0.008"/>
-            <geom name="{name}_pad" type="sphere" pos="0 0 0.03" size="0.01"/>
-            <site name="{name}_tipc" pos="0 0 0.03" size="0.002"/>
-          </body>
-        </body>
-      </body>"""
+    axis = [0, -sign, 0]  # positive flexion turns +z toward -sign x
+    base = _link(palm, f"{name}_base", [x, y, 0.01], f"{name}_j1", axis, [-0.3, 1.6], 0.05, 0.008)
+    mid = _link(base, f"{name}_mid", [0, 0, 0.05], f"{name}_j2", axis, [-0.3, 1.8], 0.04, 0.008)
+    tip = _link(
+        mid, f"{name}_tip", [0, 0, 0.04], f"{name}_j3", axis, [-0.3, 1.8], 0.02, 0.008,
+        actuatorfrclimited="true", actuatorfrcrange=[-0.6, 0.6],
+    )  # fmt: skip
+    _fingertip(tip, name, 0.03, 0.01)
+
+
+GRIPPER_FINGERS = [("a", 0.045, 0.0, 1), ("b", -0.045, 0.025, -1), ("c", -0.045, -0.025, -1)]
+
+
+def _gripper_hand(doc, palm):
+    cylinder(palm, 0.06, 0.005, rgba=HAND_RGBA)
+    for finger in GRIPPER_FINGERS:
+        _gripper_finger(palm, *finger)
+    for n, *_ in GRIPPER_FINGERS:
+        doc.motor(name=f"{n}_m1", joint=f"{n}_j1", gear=10, ctrlrange=[-0.2, 0.2])
+        doc.motor(
+            name=f"{n}_m2", joint=f"{n}_j2", ctrlrange=[-5, 5], forcelimited="true",
+            forcerange=[-1.2, 1.2],
+        )  # fmt: skip
+        doc.motor(name=f"{n}_m3", joint=f"{n}_j3", ctrlrange=[-5, 5])
 
 
 def gripper():
-    fingers = [("a", 0.045, 0.0, 1), ("b", -0.045, 0.025, -1), ("c", -0.045, -0.025, -1)]
-    bodies = "".join(_gripper_finger(*f) for f in fingers)
-    acts = "".join(
-        f'<motor name="{n}_m1" joint="{n}_j1" gear="10" ctrlrange="-0.2 0.2"/>'
-        f'<motor name="{n}_m2" joint="{n}_j2" ctrlrange="-5 5" forcelimited="true" '
-        f'forcerange="-1.2 1.2"/>'
-        f'<motor name="{n}_m3" joint="{n}_j3" ctrlrange="-5 5"/>'
-        for n, *_ in fingers
-    )
-    body = f"""
-    <body name="palm">
-      <geom type="cylinder" size="0.06 0.005" rgba="0.3 0.3 0.35 1"/>{bodies}
-    </body>"""
-    targets = {  # fingertip-sphere centres [m] given the object's contact points below
-        "box": (
-            '<geom type="box" size="0.03 0.045 0.03" mass="0.2"/>',
-            [0.0, 0.0, 0.1],
-            {"a": [0.04, 0.0, 0.1], "b": [-0.04, 0.025, 0.1], "c": [-0.04, -0.025, 0.1]},
-        ),
+    tips = {"a": [0.04, 0.0, 0.1], "b": [-0.04, 0.025, 0.1], "c": [-0.04, -0.025, 0.1]}
+    objects = {  # object: (MJCF type, size, geom attributes, position, fingertip-sphere centres)
+        "box": ("box", [0.03, 0.045, 0.03], {"mass": 0.2}, [0.0, 0.0, 0.1], tips),
         "cylinder": (
-            '<geom type="cylinder" size="0.03 0.05" quat="0.7071068 0.7071068 0 0" mass="0.3"/>',
-            [0.0, 0.0, 0.1],
-            {"a": [0.04, 0.0, 0.1], "b": [-0.04, 0.025, 0.1], "c": [-0.04, -0.025, 0.1]},
+            "cylinder", [0.03, 0.05], {"geom_quat": ALONG_Y, "mass": 0.3}, [0.0, 0.0, 0.1], tips
         ),
-    }
-    return body, acts, targets, "0 0 -9.81", {"a": ["a"], "b": ["b"], "c": ["c"]}
+    }  # fmt: skip
+    return _gripper_hand, objects, [0, 0, -9.81]
 
 
 # -- the sixteen-joint Allegro-like hand -----------------------------------------------------
 _F = dict(base=0.0164, proximal=0.054, medial=0.0384, distal=0.0267, tip=0.012)
 
+#: a finger's links: name, joint axis, joint range [rad], capsule length [m] (the distal
+#: capsule is shorter than its link: the fingertip sphere covers the rest)
+_FINGER_LINKS = [
+    ("base", [0, 0, 1], [-0.47, 0.47], _F["base"]),
+    ("proximal", [0, 1, 0], [-0.196, 1.61], _F["proximal"]),
+    ("medial", [0, 1, 0], [-0.174, 1.709], _F["medial"]),
+    ("distal", [0, 1, 0], [-0.227, 1.618], 0.012),
+]
 
-def _hand_finger(name, y):
-    return f"""
-      <body name="{name}_base" pos="{_v([0.0, y, 0.0])}">
-        <joint name="{name}_j0" axis="0 0 1" range="-0.47 0.47"/>
-        <geom type="capsule" fromto="0 0 0 0 0 {_F["base"]}" size="0.01"/>
-        <body name="{name}_proximal" pos="0 0 {_F["base"]}">
-          <joint name="{name}_j1" axis="0 1 0" range="-0.196 1.61"/>
-          <geom type="capsule" fromto="0 0 0 0 0 {_F["proximal"]}" size="0.01"/>
-          <body name="{name}_medial" pos="0 0 {_F["proximal"]}">
-            <joint name="{name}_j2" axis="0 1 0" range="-0.174 1.709"/>
-            <geom type="capsule" fromto="0 0 0 0 0 {_F["medial"]}" size="0.01"/>
-            <body name="{name}_distal" pos="0 0 {_F["medial"]}">
-              <joint name="{name}_j3" axis="0 1 0" range="-0.227 1.618"/>
-              <geom type="capsule" fromto="0 0 0 0 0 0.012" size="0.01"/>
-              <geom name="{name}_pad" type="sphere" pos="0 0 {_F["distal"]}" size="{_F["tip"]}"/>
-              <site name="{name}_tipc" pos="0 0 {_F["distal"]}" size="0.002"/>
-            </body>
-          </body>
-        </body>
-      </body>"""
+
+def _hand_finger(palm, name, y):
+    body, pos = palm, [0.0, y, 0.0]
+    for k, (link, axis, range_, length) in enumerate(_FINGER_LINKS):
+        body = _link(body, f"{name}_{link}", pos, f"{name}_j{k}", axis, range_, length, 0.01)
+        pos = [0, 0, _F[link]]  # the next link starts where this one ends
+    _fingertip(body, name, _F["distal"], _F["tip"])
+
+
+def _thumb(palm):
+    """On the palm's front (x = +20.4 mm), pointing out of it (+x); j0 turns it about that
+    axis (the frame as written is j0 = 0.83 rad, mid-range), j1 swings it sideways, j2 and
+    j3 flex it toward +z (the fingertips)."""
+    capsule(palm, [0.0104, 0, -0.09, 0.0104, 0, -0.12], 0.01)
+    base = Mjcf.body(palm, "thumb_base", pos=[0.0204, 0, -0.12])
+    hinge(base, "thumb_j0", [1, 0, 0], [0.263, 1.396], ref=0.83)
+    sphere(base, 0.01)
+    prox = Mjcf.body(base, "thumb_proximal", quat="0.7071068 0 0.7071068 0")
+    hinge(prox, "thumb_j1", [1, 0, 0], [-0.105, 1.163])
+    capsule(prox, [0, 0, 0, 0, 0, 0.0177], 0.01)
+    med = _link(
+        prox, "thumb_medial", [0, 0, 0.0177], "thumb_j2", [0, -1, 0], [-0.189, 1.644], 0.0514, 0.01
+    )
+    dist = _link(
+        med, "thumb_distal", [0, 0, 0.0514], "thumb_j3", [0, -1, 0], [-0.162, 1.719], 0.02, 0.01
+    )
+    _fingertip(dist, "thumb", 0.0303, 0.012)
+
+
+HAND16_FINGERS = [("index", 0.0435), ("middle", 0.0), ("ring", -0.0435)]
+
+
+def _hand16_hand(doc, palm):
+    box(palm, [0.0204, 0.0565, 0.0475], pos=[0, 0, -0.0475], rgba=HAND_RGBA)
+    for name, y in HAND16_FINGERS:
+        _hand_finger(palm, name, y)
+    _thumb(palm)
+    for n in [n for n, _ in HAND16_FINGERS] + ["thumb"]:
+        for k in range(4):
+            doc.motor(name=f"{n}_m{k}", joint=f"{n}_j{k}", ctrlrange=[-0.7, 0.7])
 
 
 def hand16():
-    fingers = [("index", 0.0435), ("middle", 0.0), ("ring", -0.0435)]
-    bodies = "".join(_hand_finger(n, y) for n, y in fingers)
-    # thumb: on the palm's front (x = +20.4 mm), pointing out of it (+x); j0 turns it about
-    # that axis (the frame as written is j0 = 0.83 rad, mid-range), j1 swings it sideways,
-    # j2 and j3 flex it toward +z (the fingertips)
-    thumb = """
-      <geom type="capsule" fromto="0.0104 0 -0.09 0.0104 0 -0.12" size="0.01"/>
-      <body name="thumb_base" pos="0.0204 0 -0.12">
-        <joint name="thumb_j0" axis="1 0 0" range="0.263 1.396" ref="0.83"/>
-        <geom type="sphere" size="0.01"/>
-        <body name="thumb_proximal" quat="0.7071068 0 0.7071068 0">
-          <joint name="thumb_j1" axis="1 0 0" range="-0.105 1.163"/>
-          <geom type="capsule" fromto="0 0 0 0 0 0.0177" size="0.01"/>
-          <body name="thumb_medial" pos="0 0 0.0177">
-            <joint name="thumb_j2" axis="0 -1 0" range="-0.189 1.644"/>
-            <geom type="capsule" fromto="0 0 0 0 0 0.0514" size="0.01"/>
-            <body name="thumb_distal" pos="0 0 0.0514">
-              <joint name="thumb_j3" axis="0 -1 0" range="-0.162 1.719"/>
-              <geom type="capsule" fromto="0 0 0 0 0 0.02" size="0.01"/>
-              <geom name="thumb_pad" type="sphere" pos="0 0 0.0303" size="0.012"/>
-              <site name="thumb_tipc" pos="0 0 0.0303" size="0.002"/>
-            </body>
-          </body>
-        </body>
-      </body>"""
-    body = f"""
-    <body name="palm">
-      <geom type="box" pos="0 0 -0.0475" size="0.0204 0.0565 0.0475" rgba="0.3 0.3 0.35 1"/>
-      {bodies}{thumb}
-    </body>"""
-    names = [n for n, _ in fingers] + ["thumb"]
-    acts = "".join(
-        f'<motor name="{n}_m{k}" joint="{n}_j{k}" ctrlrange="-0.7 0.7"/>'
-        for n in names
-        for k in range(4)
-    )
     zt = -0.04  # height of the object top face [m]
-    targets = {
-        "box": (
-            '<geom type="box" size="0.025 0.065 0.02" mass="0.15"/>',
-            [0.1, 0.0, zt - 0.02],
-            {
-                "index": [0.1, 0.0435, zt + _F["tip"]],
-                "middle": [0.1, 0.0, zt + _F["tip"]],
-                "ring": [0.1, -0.0435, zt + _F["tip"]],
-                "thumb": [0.1, 0.0, zt - 0.04 - _F["tip"]],
-            },
-        ),
-        "cylinder": (
-            '<geom type="cylinder" size="0.02 0.065" quat="0.7071068 0.7071068 0 0" mass="0.15"/>',
-            [0.1, 0.0, zt - 0.02],
-            {
-                "index": [0.1, 0.0435, zt + _F["tip"]],
-                "middle": [0.1, 0.0, zt + _F["tip"]],
-                "ring": [0.1, -0.0435, zt + _F["tip"]],
-                "thumb": [0.1, 0.0, zt - 0.04 - _F["tip"]],
-            },
-        ),
+    tips = {
+        "index": [0.1, 0.0435, zt + _F["tip"]],
+        "middle": [0.1, 0.0, zt + _F["tip"]],
+        "ring": [0.1, -0.0435, zt + _F["tip"]],
+        "thumb": [0.1, 0.0, zt - 0.04 - _F["tip"]],
     }
-    return body, acts, targets, "0 -9.81 0", None
+    pos = [0.1, 0.0, zt - 0.02]
+    objects = {
+        "box": ("box", [0.025, 0.065, 0.02], {"mass": 0.15}, pos, tips),
+        "cylinder": ("cylinder", [0.02, 0.065], {"geom_quat": ALONG_Y, "mass": 0.15}, pos, tips),
+    }
+    return _hand16_hand, objects, [0, -9.81, 0]
 
 
 # -- scenes ---------------------------------------------------------------------------
-def _scene(model, body, acts, obj_geom, obj_pos, gravity, qpos=None):
-    key = "" if qpos is None else f'<keyframe><key name="grasp" qpos="{_v(qpos)}"/></keyframe>'
-    return f"""<mujoco model="{model}">
-  <!-- written by examples/hands/build_hands.py; see its docstring for the dimensions -->
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0005" cone="elliptic" noslip_iterations="20" gravity="{gravity}"/>
-  <default>
-    <joint damping="0.05"/>
-    <geom friction="1 0.005 0.0001" density="1000" rgba="0.8 0.8 0.85 1"/>
-  </default>
-  <worldbody>{body}
-    <body name="object" pos="{_v(obj_pos)}">
-      <freejoint name="object_free"/>
-      {obj_geom.replace("/>", ' rgba="0.85 0.6 0.2 0.7"/>')}
-    </body>
-  </worldbody>
-  <actuator>{acts}</actuator>
-  {key}
-</mujoco>
-"""
+def _scene(model, add_hand, obj, gravity) -> Mjcf:
+    """The hand, its actuators and the free object ``obj`` (MJCF type, size, geom
+    attributes, position), without a keyframe."""
+    shape, size, attrs, pos = obj[:4]
+    doc = Mjcf(
+        model,
+        comment="written by examples/hands/build_hands.py; see its docstring for the dimensions",
+        compiler={"angle": "radian", "autolimits": "true"},
+        option={"timestep": "0.0005", "cone": "elliptic", "noslip_iterations": "20",
+                "gravity": gravity},
+    )  # fmt: skip
+    doc.default(
+        joint={"damping": "0.05"},
+        geom={"friction": "1 0.005 0.0001", "density": "1000", "rgba": "0.8 0.8 0.85 1"},
+    )
+    add_hand(doc, doc.body(doc.worldbody, "palm"))
+    free_object(
+        doc.worldbody, "object", shape, size, pos=pos, joint="object_free", **attrs,
+        rgba="0.85 0.6 0.2 0.7",
+    )  # fmt: skip
+    return doc
 
 
 def _ik(m, targets):
@@ -244,13 +241,14 @@ def _ik(m, targets):
 
 def build(name, spec, out: Path):
     """Write ``out/NAME_OBJECT.xml`` for every object of the hand ``spec``."""
-    body, acts, targets, gravity, _ = spec
-    for obj, (geom, pos, tips) in targets.items():
+    add_hand, objects, gravity = spec
+    for obj, description in objects.items():
         model = f"{name}_{obj}"
-        m = mujoco.MjModel.from_xml_string(_scene(model, body, acts, geom, pos, gravity))
-        qpos = _ik(m, tips)
+        doc = _scene(model, add_hand, description, gravity)
+        qpos = _ik(doc.model(), description[4])
+        doc.key("grasp", num(qpos, digits=10))
         path = out / f"{model}.xml"
-        path.write_text(_scene(model, body, acts, geom, pos, gravity, qpos))
+        path.write_text(doc.to_xml())
         print(f"wrote {path}")
 
 
