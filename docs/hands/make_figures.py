@@ -23,58 +23,56 @@ import numpy as np
 
 import graspforce as gf
 from graspforce.mujoco import grasp_at, load_hand
+from graspforce.mujoco.builder import (
+    Mjcf,
+    box,
+    capsule,
+    element,
+    free_object,
+    geom,
+    hinge,
+)
 
 HERE = Path(__file__).resolve().parent
 
-#: an underactuated two-finger gripper: per finger ONE tendon motor drives two hinges
-#: (moment arms 10 mm and 8 mm), a torsion spring on the distal hinge; a 50 g box
-TENDON_GRIPPER = """
-<mujoco model="tendon_gripper">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" cone="elliptic" noslip_iterations="20"/>
-  <default>
-    <joint damping="0.02"/>
-    <geom friction="1 0.005 0.0001" rgba="0.75 0.75 0.8 1"/>
-  </default>
-  <worldbody>
-    <light pos="0 -0.3 0.4" dir="0 0.6 -0.8"/>
-    <geom name="floor" type="plane" size="0.2 0.2 0.01" pos="0 0 -0.02" rgba="0.9 0.9 0.9 1"
-          contype="0" conaffinity="0"/>
-    <body name="palm">
-      <geom type="box" size="0.06 0.02 0.005" rgba="0.3 0.3 0.35 1"/>
-      {fingers}
-    </body>
-    <body name="box" pos="0 0 0.06">
-      <freejoint/>
-      <geom type="box" size="0.03 0.015 0.02" mass="0.05" rgba="0.85 0.45 0.2 1"/>
-    </body>
-  </worldbody>
-  <contact><exclude body1="palm" body2="R_prox"/><exclude body1="palm" body2="L_prox"/></contact>
-  <tendon>
-    <fixed name="R_flex"><joint joint="R_j1" coef="0.01"/><joint joint="R_j2" coef="0.008"/></fixed>
-    <fixed name="L_flex"><joint joint="L_j1" coef="0.01"/><joint joint="L_j2" coef="0.008"/></fixed>
-  </tendon>
-  <actuator>
-    <motor name="R_tendon" tendon="R_flex" ctrlrange="0 30"/>
-    <motor name="L_tendon" tendon="L_flex" ctrlrange="0 30"/>
-  </actuator>
-</mujoco>
-"""
 
-FINGER = """
-      <body name="{s}_prox" pos="{x} 0 0.005">
-        <joint name="{s}_j1" axis="0 {a} 0" range="-0.5 1.5"/>
-        <geom type="capsule" fromto="0 0 0 0 0 0.05" size="0.007"/>
-        <body name="{s}_dist" pos="0 0 0.05">
-          <joint name="{s}_j2" axis="0 {a} 0" range="-0.5 1.8" stiffness="0.3"/>
-          <geom type="capsule" fromto="0 0 0 0 0 0.04" size="0.007"/>
-        </body>
-      </body>"""
+def _tendon_finger(palm, side: str, x: float, a: int) -> None:
+    """A finger of two hinges about (0, a, 0) at x: proximal 50 mm, distal 40 mm (capsules,
+    radius 7 mm), a torsion spring of 0.3 N m/rad on the distal hinge."""
+    prox = Mjcf.body(palm, f"{side}_prox", pos=[x, 0, 0.005])
+    hinge(prox, f"{side}_j1", [0, a, 0], [-0.5, 1.5])
+    capsule(prox, [0, 0, 0, 0, 0, 0.05], 0.007)
+    dist = Mjcf.body(prox, f"{side}_dist", pos=[0, 0, 0.05])
+    hinge(dist, f"{side}_j2", [0, a, 0], [-0.5, 1.8], stiffness=0.3)
+    capsule(dist, [0, 0, 0, 0, 0, 0.04], 0.007)
 
 
 def tendon_gripper_xml() -> str:
-    fingers = FINGER.format(s="R", x=0.045, a=-1) + FINGER.format(s="L", x=-0.045, a=1)
-    return TENDON_GRIPPER.replace("{fingers}", fingers)
+    """An underactuated two-finger gripper: per finger ONE tendon motor drives two hinges
+    (moment arms 10 mm and 8 mm), a torsion spring on the distal hinge; a 50 g box."""
+    doc = Mjcf(
+        "tendon_gripper",
+        compiler={"angle": "radian", "autolimits": "true"},
+        option={"timestep": 0.001, "cone": "elliptic", "noslip_iterations": 20},
+    )
+    doc.default(joint={"damping": 0.02}, geom={"friction": "1 0.005 0.0001",
+                                               "rgba": "0.75 0.75 0.8 1"})  # fmt: skip
+    element(doc.worldbody, "light", pos=[0, -0.3, 0.4], dir=[0, 0.6, -0.8])
+    geom(doc.worldbody, "plane", [0.2, 0.2, 0.01], name="floor", pos=[0, 0, -0.02],
+         rgba="0.9 0.9 0.9 1", contype=0, conaffinity=0)  # fmt: skip
+    palm = doc.body(doc.worldbody, "palm")
+    box(palm, [0.06, 0.02, 0.005], rgba="0.3 0.3 0.35 1")
+    for side, x, a in (("R", 0.045, -1), ("L", -0.045, 1)):
+        _tendon_finger(palm, side, x, a)
+    free_object(doc.worldbody, "box", "box", [0.03, 0.015, 0.02], pos=[0, 0, 0.06], mass=0.05,
+                rgba="0.85 0.45 0.2 1")  # fmt: skip
+    for side in ("R", "L"):
+        doc.exclude("palm", f"{side}_prox")
+    for side in ("R", "L"):
+        doc.fixed_tendon(f"{side}_flex", [(f"{side}_j1", 0.01), (f"{side}_j2", 0.008)])
+    for side in ("R", "L"):
+        doc.motor(name=f"{side}_tendon", tendon=f"{side}_flex", ctrlrange=[0, 30])
+    return doc.to_xml()
 
 
 def _assets() -> Path | None:

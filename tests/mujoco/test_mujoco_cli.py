@@ -8,28 +8,19 @@ import json
 import numpy as np
 import pytest
 
-from _mj_models import PINCH
+from _mj_models import pinch_xml
 from graspforce.cli import main
 
 pytestmark = pytest.mark.mujoco  # MuJoCo loads and simulates in every test
 
 
-#: the pads touch the 40 mm cube 0.1 mm deep at this posture (a keyframe: the CLI's default)
-KEY = '<keyframe><key name="grasp" qpos="0.0201 0.0201 0 0 0 1 0 0 0"/></keyframe>'
-
-
 def _scene(tmp_path, *, mass=0.05, noslip=True, name="pinch.xml"):
-    """The pinch (two motor-driven slide pads) closed on its cube; ``noslip``: MuJoCo's
-    no-slip solver and elliptic cones (its default soft friction creeps tens of mm in 0.4 s
-    on these light pads, and the cube is dropped)."""
-    xml = PINCH.format(mu=0.5, mut=0.002, condim=3, mass=mass)
-    if noslip:
-        xml = xml.replace(
-            '<option gravity="0 0 -9.81"/>',
-            '<option gravity="0 0 -9.81" noslip_iterations="20" cone="elliptic"/>',
-        )
+    """The pinch (two motor-driven slide pads) closed on its cube: the pads 0.1 mm into it in
+    the keyframe "grasp" (the CLI's default posture); ``noslip``: MuJoCo's no-slip solver and
+    elliptic cones (its default soft friction creeps tens of mm in 0.4 s on these light pads,
+    and the cube is dropped)."""
     path = tmp_path / name
-    path.write_text(xml.replace("</mujoco>", KEY + "</mujoco>", 1))
+    path.write_text(pinch_xml(mass=mass, noslip=noslip, grasp_key=True))
     return str(path)
 
 

@@ -11,7 +11,7 @@ import pytest
 import graspforce as gf
 import graspforce.objects
 from _extras import optional
-from _mj_models import ARM, pinch
+from _mj_models import arm_xml, pinch, tendon_finger_xml
 from graspforce.errors import DimensionError, InputError, MissingExtraError
 from graspforce.mujoco import grasp_at, load_hand
 
@@ -51,7 +51,7 @@ def _fd_rows(hand, q, body, lp, ln, soft, h=1e-6):
 @pytest.mark.parametrize("soft", [False, True])
 def test_jacobian_matches_finite_differences(tmp_path, soft):
     path = tmp_path / "arm.xml"
-    path.write_text(ARM)
+    path.write_text(arm_xml())
     hand = load_hand(str(path))
     assert hand.joint_names == ["abd", "j1", "j2", "s"] and hand.kinds[-1] == "slide"
     rng = np.random.default_rng(3)
@@ -136,34 +136,20 @@ def test_torque_limits_from_actuators():
 @pytest.mark.mujoco
 def test_no_actuators_means_unlimited(tmp_path):
     path = tmp_path / "arm.xml"
-    path.write_text(ARM)
+    path.write_text(arm_xml())
     hand = load_hand(str(path))
     assert hand.actuation == "none" and np.all(np.isinf(hand.torque_upper))
 
 
-COUPLED = """
-<mujoco>
-  <compiler angle="radian"/>
-  <worldbody>
-    <body name="a"><joint name="ja" axis="0 1 0"/>
-      <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/>
-      <body name="b" pos="0 0 0.05"><joint name="jb" axis="0 1 0"/>
-        <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/></body></body>
-    <body name="object" pos="0.2 0 0"><freejoint/><geom size="0.01" mass="0.1"/></body>
-  </worldbody>
-  <tendon><fixed name="flex"><joint joint="ja" coef="1"/><joint joint="jb" coef="0.5"/></fixed>
-  </tendon>
-  <actuator>
-    <motor tendon="flex" gear="2" ctrlrange="-1 1"/>
-    {second}
-  </actuator>
-</mujoco>
-"""
+def _coupled(joint_motor=None) -> str:
+    """A tendon (coefficients 1 and 0.5, gear 2) over two hinges; maybe a motor on jb too."""
+    return tendon_finger_xml((1, 0.5), gear=2, ctrlrange=(-1, 1), joint_motor=joint_motor,
+                             obj=True)  # fmt: skip
 
 
 @pytest.mark.mujoco
 def test_coupled_actuation_uses_the_actuator_jacobian():
-    hand = load_hand(_model(COUPLED.format(second='<motor joint="jb" ctrlrange="-0.3 0.3"/>')))
+    hand = load_hand(_model(_coupled(joint_motor=(-0.3, 0.3))))
     assert hand.actuation == "coupled"
     np.testing.assert_allclose(hand.torque_lower, [-1, -0.3])  # actuator space, no gear
     q = np.array([0.3, 0.4])
@@ -181,7 +167,7 @@ def test_coupled_actuation_uses_the_actuator_jacobian():
 
 @pytest.mark.mujoco
 def test_underactuated_tendon_hand_has_an_equality_row():
-    hand = load_hand(_model(COUPLED.format(second="")))
+    hand = load_hand(_model(_coupled()))
     q = np.array([0.3, 0.4])
     sc = grasp_at(hand, q, "object", contacts=[("b", [0, 0, 0.05], [1, 0, 0])], mu=0.5)
     act = sc.actuation

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
+from _mj_models import tendon_finger_xml
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
 from graspforce.mujoco.actuators import read_actuation
@@ -56,18 +57,9 @@ def test_servo_and_motor_bounds_by_hand_arithmetic():
         ha.controls([0.0, 0.0, 4.0])
 
 
-GRIPPER = """
-<mujoco><compiler angle="radian"/>
-  <worldbody><body name="a"><joint name="ja" axis="0 1 0" range="-2 2"/>
-      <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/>
-      <body name="b" pos="0 0 0.05"><joint name="jb" axis="0 1 0" range="-2 2" stiffness="0.4"
-          springref="0.1"/>
-        <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/></body></body>
-  </worldbody>
-  <tendon><fixed name="flex"><joint joint="ja" coef="0.01"/><joint joint="jb" coef="0.02"/>
-  </fixed></tendon>
-  <actuator><motor tendon="flex" gear="1" ctrlrange="0 50"/></actuator>
-</mujoco>"""
+#: one tendon over two hinges (moment arms 10 and 20 mm), a spring on the distal one
+GRIPPER = tendon_finger_xml((0.01, 0.02), gear=1, ctrlrange=(0, 50), limits=(-2, 2),
+                            spring=(0.4, 0.1))  # fmt: skip
 
 
 def test_underactuated_tendon_gripper_with_a_spring():

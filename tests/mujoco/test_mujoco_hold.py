@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from _mj_models import PINCH
+from _mj_models import pinch_xml, slide_finger_xml
 from graspforce.errors import DimensionError, InputError
 from graspforce.mujoco import grasp_at, hold, load_hand
 
@@ -22,12 +22,8 @@ def _pinch(tmp_path):
     """The pinch (motors on two slide pads, a 50 g cube) with MuJoCo's no-slip solver and
     elliptic cones: its default soft friction creeps (the cube slides ~ f_t (1 - d) A / (b d),
     tens of mm in 0.4 s for these light pads), which would hide what the loop does."""
-    xml = PINCH.format(mu=MU, mut=0.002, condim=3, mass=MASS).replace(
-        '<option gravity="0 0 -9.81"/>',
-        '<option gravity="0 0 -9.81" noslip_iterations="20" cone="elliptic"/>',
-    )
     path = tmp_path / "pinch_noslip.xml"
-    path.write_text(xml)
+    path.write_text(pinch_xml(mu=MU, mut=0.002, condim=3, mass=MASS, noslip=True))
     sc = grasp_at(load_hand(str(path)), [0.0201, 0.0201], "box")
     return replace(sc, problem=sc.problem.with_options(friction_safety=ETA))
 
@@ -77,11 +73,7 @@ def test_bad_hold_input(tmp_path):
         hold(sc, 0.1, rate=1e6)
     with pytest.raises(InputError, match="seconds must be"):
         hold(sc, -1.0)
-    free = mujoco.MjModel.from_xml_string(
-        '<mujoco><worldbody><body name="f"><joint type="slide" axis="1 0 0"/>'
-        '<geom size="0.01" pos="-0.011 0 0"/></body><body name="o"><freejoint/>'
-        '<geom size="0.01" mass="0.1" pos="0.0 0 0"/></body></worldbody></mujoco>'
-    )
+    free = mujoco.MjModel.from_xml_string(slide_finger_xml())
     bare = grasp_at(load_hand(free), [0.0], "o", contacts=[("f", [0.01, 0, 0], [1, 0, 0])])
     with pytest.raises(InputError, match="has none"):
         hold(bare, 0.1)
