@@ -5,13 +5,14 @@ Run: PYTHONPATH=src python benchmarks/mujoco_hands.py   (needs gymnasium-robotic
 
 from __future__ import annotations
 
-import importlib.util
+import sys
 import time
 from pathlib import Path
 
-import mujoco
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import graspforce as gf
+from _shadow import gymnasium_assets, shadow_on_block
 from graspforce.mujoco import grasp_at, load_hand
 
 
@@ -22,17 +23,7 @@ def _timed(f):
 
 
 def shadow(assets: Path):
-    path = str(assets / "hand" / "manipulate_block.xml")
-    m = mujoco.MjModel.from_xml_path(path)
-    d = mujoco.MjData(m)
-    for a in range(m.nu):  # close the fingers with the hand's own servos
-        name, (lo, hi) = m.actuator(a).name, m.actuator_ctrlrange[a]
-        if any(k in name for k in ("FFJ", "MFJ", "RFJ", "LFJ")) and name[-1] in "12":
-            d.ctrl[a] = 0.6 * hi
-        share = {"THJ4": 0.8 * hi, "THJ3": 0.5 * hi, "THJ1": 0.5 * hi, "THJ0": 0.3 * lo}
-        d.ctrl[a] = share.get(name[-4:], d.ctrl[a])
-    for _ in range(1000):
-        mujoco.mj_step(m, d)
+    path, m, d = shadow_on_block(assets)  # closed by the hand's own servos
     hand, t_load = _timed(lambda: load_hand(path))
     obj = m.body("object").id
     adr = m.jnt_qposadr[m.body_jntadr[obj]]
@@ -45,10 +36,9 @@ def shadow(assets: Path):
 
 
 def main():
-    spec = importlib.util.find_spec("gymnasium_robotics")
-    if spec is None:
+    assets = gymnasium_assets()
+    if assets is None:
         raise SystemExit("gymnasium-robotics is not installed (pip install --no-deps ...)")
-    assets = Path(spec.origin).parent / "envs" / "assets"
     print(f"{'hand':26s} {'load':>7s} {'contacts':>9s} {'solve':>7s} {'controls':>9s} "
           f"{'verify':>7s}  held")  # fmt: skip
     for row in (shadow(assets),):

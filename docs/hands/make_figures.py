@@ -13,8 +13,8 @@ in the state the page describes, with MuJoCo's contact points and contact forces
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
+import sys
 import warnings
 from pathlib import Path
 
@@ -34,6 +34,9 @@ from graspforce.mujoco.builder import (
 )
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parents[1] / "tests"))  # the Shadow scene the tests use
+
+from _shadow import gymnasium_assets, shadow_on_block  # noqa: E402
 
 
 def _tendon_finger(palm, side: str, x: float, a: int) -> None:
@@ -73,11 +76,6 @@ def tendon_gripper_xml() -> str:
     for side in ("R", "L"):
         doc.motor(name=f"{side}_tendon", tendon=f"{side}_flex", ctrlrange=[0, 30])
     return doc.to_xml()
-
-
-def _assets() -> Path | None:
-    spec = importlib.util.find_spec("gymnasium_robotics")
-    return None if spec is None or spec.origin is None else Path(spec.origin).parent / "envs/assets"
 
 
 def render(m, d, path: Path, *, lookat, distance, azimuth, elevation, per_newton=0.05,
@@ -129,17 +127,7 @@ def report(sc, sol, res) -> None:
 
 def shadow(out: Path, assets: Path) -> None:
     """Shadow's fingers closed on the block by its own servos (palm up), as the tests do."""
-    path = str(assets / "hand" / "manipulate_block.xml")
-    m = mujoco.MjModel.from_xml_path(path)
-    d = mujoco.MjData(m)
-    for a in range(m.nu):
-        name, (lo, hi) = m.actuator(a).name, m.actuator_ctrlrange[a]
-        if any(k in name for k in ("FFJ", "MFJ", "RFJ", "LFJ")) and name[-1] in "12":
-            d.ctrl[a] = 0.6 * hi
-        share = {"THJ4": 0.8 * hi, "THJ3": 0.5 * hi, "THJ1": 0.5 * hi, "THJ0": 0.3 * lo}
-        d.ctrl[a] = share.get(name[-4:], d.ctrl[a])
-    for _ in range(1000):
-        mujoco.mj_step(m, d)
+    path, m, d = shadow_on_block(assets)
     hand = load_hand(path)
     obj = m.body("object").id
     adr = m.jnt_qposadr[m.body_jntadr[obj]]
@@ -215,7 +203,7 @@ def main() -> None:
     warnings.simplefilter("ignore")
     print("== tendon gripper")
     tendon_gripper(args.out)
-    assets = _assets()
+    assets = gymnasium_assets()
     if assets is None:
         print("gymnasium-robotics is not installed: no Shadow or Adroit figures")
         return

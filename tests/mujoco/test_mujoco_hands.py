@@ -3,15 +3,14 @@ block through its own servos, Adroit's ball as an object (third-party assets ski
 
 from __future__ import annotations
 
-import importlib.util
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import graspforce as gf
 from _mj_models import tendon_finger_xml
+from _shadow import gymnasium_assets, shadow_on_block
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
 from graspforce.mujoco.actuators import read_actuation
@@ -21,10 +20,10 @@ mujoco = pytest.importorskip("mujoco")
 
 
 def _assets():
-    spec = importlib.util.find_spec("gymnasium_robotics")  # located, never imported
-    if spec is None or spec.origin is None:
+    assets = gymnasium_assets()
+    if assets is None:
         pytest.skip("gymnasium-robotics (the Shadow and Adroit MJCF assets) is not installed")
-    return Path(spec.origin).parent / "envs" / "assets"
+    return assets
 
 
 SERVOS = """
@@ -94,19 +93,7 @@ GRAVITIES = [(0, 0, -9.81), (0, 0, 9.81), (9.81, 0, 0), (-9.81, 0, 0), (0, 9.81,
 @pytest.fixture(scope="module")
 def shadow_closed():
     """Shadow's fingers closed on the block by its own servos in plain MuJoCo (palm up)."""
-    path = str(_assets() / "hand" / "manipulate_block.xml")
-    m = mujoco.MjModel.from_xml_path(path)
-    d = mujoco.MjData(m)
-    for a in range(m.nu):
-        name, (lo, hi) = m.actuator(a).name, m.actuator_ctrlrange[a]
-        finger = any(k in name for k in ("FFJ", "MFJ", "RFJ", "LFJ"))
-        if finger and name[-1] in "12":
-            d.ctrl[a] = 0.6 * hi
-        share = {"THJ4": 0.8 * hi, "THJ3": 0.5 * hi, "THJ1": 0.5 * hi, "THJ0": 0.3 * lo}
-        d.ctrl[a] = share.get(name[-4:], d.ctrl[a])
-    for _ in range(1000):
-        mujoco.mj_step(m, d)
-    return path, m, d
+    return shadow_on_block(_assets())
 
 
 def _shadow_scene(shadow_closed, gravity):
