@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
+from _cvxpy_duals import cone_constraints
 from _random_grasps import inside_force, random_grasp
 from _tendon_gripper import tendon_gripper
 from graspforce.errors import DimensionError, InputError
@@ -192,13 +193,7 @@ def _cvxpy_actuated(p: gf.ForceProblem, g: np.ndarray):
         eta = cp.Variable(act.n_couplings)
         tau = tau + act.couplings @ eta
     cons.append(p.jacobian.T @ lam == tau)
-    for i in range(p.n_contacts):
-        o = p.offsets[i]
-        if p.models[i] == "hard":
-            cons.append(cp.norm(lam[o + 1 : o + 3]) <= p.mu[i] * lam[o])
-        else:
-            v = cp.hstack([lam[o + 1] / p.mu[i], lam[o + 2] / p.mu[i], lam[o + 3] / p.torsion[i]])
-            cons.append(cp.norm(v) <= lam[o])
+    cons += cone_constraints(p, lam)
     lo, hi = np.isfinite(act.lower), np.isfinite(act.upper)
     if hi.any():
         cons.append(u[np.flatnonzero(hi)] <= act.upper[hi])
