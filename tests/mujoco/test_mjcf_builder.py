@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from _paths import EXAMPLES
+from graspforce.errors import InputError
 from graspforce.mujoco.builder import Mjcf, box, capsule, free_object, hinge, num, slide, sphere
 
 mujoco = pytest.importorskip("mujoco")
-pytestmark = pytest.mark.mujoco  # every test but the first compiles a model
+pytestmark = pytest.mark.mujoco  # MuJoCo compiles the models of most tests here
 
 
 def test_numbers_read_back_exactly():
@@ -41,6 +42,8 @@ def test_sections_keep_mjcfs_order_whatever_order_they_are_made_in():
     assert root.find("default/default").get("class") == "cls"
     assert "<!-- a note -->" in doc.to_xml()
     assert root.find("actuator/motor").attrib == {"joint": "j", "ctrlrange": "-1 1"}  # no Nones
+    with pytest.raises(InputError, match="unknown MJCF section 'actuators'; allowed: compiler"):
+        doc.section("actuators")
 
 
 def test_parts_compile_to_what_they_say():

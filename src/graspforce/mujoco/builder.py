@@ -30,6 +30,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from graspforce.errors import InputError
 from graspforce.io.atomic import write_text
 
 from ._require import mujoco
@@ -208,6 +209,8 @@ class Mjcf:
 
     def section(self, tag: str) -> ET.Element:
         """The top-level element ``tag``, made (in MJCF's section order) if not there yet."""
+        if tag not in _SECTIONS:
+            raise InputError(f"unknown MJCF section {tag!r}; allowed: {', '.join(_SECTIONS)}")
         found = self.root.find(tag)
         if found is not None:
             return found
