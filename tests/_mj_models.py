@@ -109,3 +109,18 @@ def slide_finger_xml() -> str:
     sphere(f, 0.01, pos=[-0.011, 0, 0])
     free_object(doc.worldbody, "o", "sphere", 0.01, pos=None, mass=0.1)
     return doc.to_xml()
+
+
+def joint_chain_xml(joints, actuators) -> str:
+    """A chain of bodies b1, b2, ... 0.1 m apart along z, each with one hinge about z and a
+    10 mm sphere. ``joints``: [(name, joint attributes)]; ``actuators``: [(MJCF type,
+    attributes)], e.g. ("position", {"joint": "j1", "kp": 5})."""
+    doc = Mjcf("joint_chain", compiler={"angle": "radian"})
+    parent = doc.worldbody
+    for k, (name, attrs) in enumerate(joints, start=1):
+        parent = doc.body(parent, f"b{k}", pos=None if k == 1 else [0, 0, 0.1])
+        hinge(parent, name, [0, 0, 1], **attrs)
+        sphere(parent, 0.01)
+    for kind, attrs in actuators:
+        doc.actuator(kind, **attrs)
+    return doc.to_xml()

@@ -11,7 +11,7 @@ import pytest
 import graspforce as gf
 import graspforce.objects
 from _extras import optional
-from _mj_models import arm_xml, pinch, tendon_finger_xml
+from _mj_models import arm_xml, joint_chain_xml, pinch, tendon_finger_xml
 from graspforce.errors import DimensionError, InputError, MissingExtraError
 from graspforce.mujoco import grasp_at, load_hand
 
@@ -94,29 +94,17 @@ def test_example_hand_jacobians_finite_differences():
 
 
 # -- torque limits ------------------------------------------------------------------------
-LIMITS = """
-<mujoco>
-  <compiler angle="radian"/>
-  <worldbody>
-    <body name="b1"><joint name="motor_gear"/><geom size="0.01"/>
-    <body name="b2" pos="0 0 0.1"><joint name="motor_force"/><geom size="0.01"/>
-    <body name="b3" pos="0 0 0.1"><joint name="servo" /><geom size="0.01"/>
-    <body name="b4" pos="0 0 0.1"><joint name="clipped" actuatorfrcrange="-0.5 0.25"/>
-      <geom size="0.01"/>
-    <body name="b5" pos="0 0 0.1"><joint name="passive"/><geom size="0.01"/>
-    <body name="b6" pos="0 0 0.1"><joint name="servo_limited"/><geom size="0.01"/>
-    </body></body></body></body></body></body>
-  </worldbody>
-  <actuator>
-    <motor joint="motor_gear" gear="3" ctrlrange="-1 2"/>
-    <motor joint="motor_force" gear="2" ctrlrange="-10 10" forcerange="-1.5 1"/>
-    <position joint="servo" kp="5"/>
-    <motor joint="clipped" ctrlrange="-4 4"/>
-    <motor joint="clipped" gear="-1" ctrlrange="0 1"/>
-    <position joint="servo_limited" kp="5" forcerange="-0.7 0.7"/>
-  </actuator>
-</mujoco>
-"""
+LIMITS = joint_chain_xml(
+    [("motor_gear", {}), ("motor_force", {}), ("servo", {}),
+     ("clipped", {"actuatorfrcrange": [-0.5, 0.25]}), ("passive", {}), ("servo_limited", {})],
+    [("motor", {"joint": "motor_gear", "gear": 3, "ctrlrange": [-1, 2]}),
+     ("motor", {"joint": "motor_force", "gear": 2, "ctrlrange": [-10, 10],
+                "forcerange": [-1.5, 1]}),
+     ("position", {"joint": "servo", "kp": 5}),
+     ("motor", {"joint": "clipped", "ctrlrange": [-4, 4]}),
+     ("motor", {"joint": "clipped", "gear": -1, "ctrlrange": [0, 1]}),
+     ("position", {"joint": "servo_limited", "kp": 5, "forcerange": [-0.7, 0.7]})],
+)  # fmt: skip
 
 
 @pytest.mark.mujoco

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
-from _mj_models import tendon_finger_xml
+from _mj_models import joint_chain_xml, tendon_finger_xml
 from _shadow import gymnasium_assets, shadow_on_block
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
@@ -26,18 +26,13 @@ def _assets():
     return assets
 
 
-SERVOS = """
-<mujoco><compiler angle="radian"/>
-  <worldbody><body name="b1"><joint name="j1"/><geom size="0.01"/>
-    <body name="b2" pos="0 0 0.1"><joint name="j2"/><geom size="0.01"/>
-    <body name="b3" pos="0 0 0.1"><joint name="j3"/><geom size="0.01"/></body></body></body>
-  </worldbody>
-  <actuator>
-    <position joint="j1" kp="5" ctrlrange="-0.5 1" forcerange="-2 2"/>
-    <general joint="j2" ctrlrange="-0.5 1" biastype="affine" gainprm="10" biasprm="0 -10 0"/>
-    <motor joint="j3" gear="2" ctrlrange="-1 3"/>
-  </actuator>
-</mujoco>"""
+SERVOS = joint_chain_xml(
+    [("j1", {}), ("j2", {}), ("j3", {})],
+    [("position", {"joint": "j1", "kp": 5, "ctrlrange": [-0.5, 1], "forcerange": [-2, 2]}),
+     ("general", {"joint": "j2", "ctrlrange": [-0.5, 1], "biastype": "affine", "gainprm": 10,
+                  "biasprm": [0, -10, 0]}),
+     ("motor", {"joint": "j3", "gear": 2, "ctrlrange": [-1, 3]})],
+)  # fmt: skip
 
 
 def test_servo_and_motor_bounds_by_hand_arithmetic():

@@ -241,15 +241,21 @@ class Mjcf:
         """A body in ``parent`` (``doc.worldbody`` or another body)."""
         return _add(parent, "body", {"name": name, "pos": pos, "quat": quat, **attrs})
 
+    def actuator(self, kind: str, *, joint=None, tendon=None, name=None, **attrs):
+        """An actuator of MJCF type ``kind`` ("motor", "position", "general", ...) on
+        ``joint`` or ``tendon`` (gear, ctrlrange, kp, gainprm, ... through ``attrs``)."""
+        return _add(
+            self.section("actuator"),
+            kind,
+            {"name": name, "joint": joint, "tendon": tendon, **attrs},
+        )
+
     def motor(self, *, joint=None, tendon=None, name=None, gear=None, ctrlrange=None, **attrs):
         """A motor on ``joint`` or ``tendon``: force = gear · ctrl, ctrl within ``ctrlrange``
         (``forcerange`` etc. through ``attrs``)."""
-        return _add(
-            self.section("actuator"),
-            "motor",
-            {"name": name, "joint": joint, "tendon": tendon, "gear": gear, "ctrlrange": ctrlrange,
-             **attrs},
-        )  # fmt: skip
+        return self.actuator(
+            "motor", joint=joint, tendon=tendon, name=name, gear=gear, ctrlrange=ctrlrange, **attrs
+        )
 
     def fixed_tendon(self, name: str, coefs) -> ET.Element:
         """A fixed tendon: length = Σ coef · q over ``coefs`` = [(joint, coef [m]), ...]."""
