@@ -3,14 +3,14 @@ block through its own servos, Adroit's ball as an object (third-party assets ski
 
 from __future__ import annotations
 
-import importlib.util
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import graspforce as gf
+from _mj_models import joint_chain_xml, tendon_finger_xml
+from _shadow import gymnasium_assets, shadow_on_block
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
 from graspforce.mujoco.actuators import read_actuation
@@ -20,24 +20,19 @@ mujoco = pytest.importorskip("mujoco")
 
 
 def _assets():
-    spec = importlib.util.find_spec("gymnasium_robotics")  # located, never imported
-    if spec is None or spec.origin is None:
+    assets = gymnasium_assets()
+    if assets is None:
         pytest.skip("gymnasium-robotics (the Shadow and Adroit MJCF assets) is not installed")
-    return Path(spec.origin).parent / "envs" / "assets"
+    return assets
 
 
-SERVOS = """
-<mujoco><compiler angle="radian"/>
-  <worldbody><body name="b1"><joint name="j1"/><geom size="0.01"/>
-    <body name="b2" pos="0 0 0.1"><joint name="j2"/><geom size="0.01"/>
-    <body name="b3" pos="0 0 0.1"><joint name="j3"/><geom size="0.01"/></body></body></body>
-  </worldbody>
-  <actuator>
-    <position joint="j1" kp="5" ctrlrange="-0.5 1" forcerange="-2 2"/>
-    <general joint="j2" ctrlrange="-0.5 1" biastype="affine" gainprm="10" biasprm="0 -10 0"/>
-    <motor joint="j3" gear="2" ctrlrange="-1 3"/>
-  </actuator>
-</mujoco>"""
+SERVOS = joint_chain_xml(
+    [("j1", {}), ("j2", {}), ("j3", {})],
+    [("position", {"joint": "j1", "kp": 5, "ctrlrange": [-0.5, 1], "forcerange": [-2, 2]}),
+     ("general", {"joint": "j2", "ctrlrange": [-0.5, 1], "biastype": "affine", "gainprm": 10,
+                  "biasprm": [0, -10, 0]}),
+     ("motor", {"joint": "j3", "gear": 2, "ctrlrange": [-1, 3]})],
+)  # fmt: skip
 
 
 def test_servo_and_motor_bounds_by_hand_arithmetic():
@@ -56,18 +51,9 @@ def test_servo_and_motor_bounds_by_hand_arithmetic():
         ha.controls([0.0, 0.0, 4.0])
 
 
-GRIPPER = """
-<mujoco><compiler angle="radian"/>
-  <worldbody><body name="a"><joint name="ja" axis="0 1 0" range="-2 2"/>
-      <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/>
-      <body name="b" pos="0 0 0.05"><joint name="jb" axis="0 1 0" range="-2 2" stiffness="0.4"
-          springref="0.1"/>
-        <geom type="capsule" fromto="0 0 0 0 0 .05" size=".005"/></body></body>
-  </worldbody>
-  <tendon><fixed name="flex"><joint joint="ja" coef="0.01"/><joint joint="jb" coef="0.02"/>
-  </fixed></tendon>
-  <actuator><motor tendon="flex" gear="1" ctrlrange="0 50"/></actuator>
-</mujoco>"""
+#: one tendon over two hinges (moment arms 10 and 20 mm), a spring on the distal one
+GRIPPER = tendon_finger_xml((0.01, 0.02), gear=1, ctrlrange=(0, 50), limits=(-2, 2),
+                            spring=(0.4, 0.1))  # fmt: skip
 
 
 def test_underactuated_tendon_gripper_with_a_spring():
@@ -147,19 +133,7 @@ GRAVITIES = [(0, 0, -9.81), (0, 0, 9.81), (9.81, 0, 0), (-9.81, 0, 0), (0, 9.81,
 @pytest.fixture(scope="module")
 def shadow_closed():
     """Shadow's fingers closed on the block by its own servos in plain MuJoCo (palm up)."""
-    path = str(_assets() / "hand" / "manipulate_block.xml")
-    m = mujoco.MjModel.from_xml_path(path)
-    d = mujoco.MjData(m)
-    for a in range(m.nu):
-        name, (lo, hi) = m.actuator(a).name, m.actuator_ctrlrange[a]
-        finger = any(k in name for k in ("FFJ", "MFJ", "RFJ", "LFJ"))
-        if finger and name[-1] in "12":
-            d.ctrl[a] = 0.6 * hi
-        share = {"THJ4": 0.8 * hi, "THJ3": 0.5 * hi, "THJ1": 0.5 * hi, "THJ0": 0.3 * lo}
-        d.ctrl[a] = share.get(name[-4:], d.ctrl[a])
-    for _ in range(1000):
-        mujoco.mj_step(m, d)
-    return path, m, d
+    return shadow_on_block(_assets())
 
 
 def _shadow_scene(shadow_closed, gravity):
