@@ -1,15 +1,21 @@
-"""numba cache stamps of the compiled real-time modules follow the files they link."""
+"""numba cache stamps of the compiled modules follow the files they link (numba_cache)."""
 
 from __future__ import annotations
 
 from numba.core import caching
 
-import graspforce.realtime  # noqa: F401  (registers the dependencies)
-from graspforce.realtime import batch_setup, cache, kernel
+from graspforce import numba_cache as cache
+from graspforce.realtime import batch_setup, kernel
+from graspforce.solvers import _ipm_kernel
 
 
-def test_batch_and_kernel_caches_are_stamped_with_their_callees():
-    for fn, n_files in ((batch_setup.solve_chunk, 3), (kernel.solve_one, 2)):
+def test_compiled_caches_are_stamped_with_their_callees():
+    # own file + kernel, cones, _cholesky; own + cones, _cholesky; own + _cholesky
+    for fn, n_files in (
+        (batch_setup.solve_chunk, 4),
+        (kernel.solve_one, 3),
+        (_ipm_kernel.newton_loop, 2),
+    ):
         loc = fn._cache._impl._locator
         assert isinstance(loc, cache._DependentStamp)
         assert len(loc.get_source_stamp()) == n_files

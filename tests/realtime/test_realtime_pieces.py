@@ -1,9 +1,9 @@
-"""The real-time kernel's small compiled pieces against plain references: the Cholesky factor
-that keeps 1 / L_jj on its diagonal, the division-free warm-start table scan, and the chord
-step that reuses the last factor of H.
+"""The real-time kernel's small compiled pieces against plain references: the division-free
+warm-start table scan and the chord step that reuses the last factor of H (the factor itself,
+shared with the other compiled code, is tested in tests/solvers/test_cholesky.py).
 
-Each is a speed change that must not change a result: the factor solves what numpy solves,
-the scan picks the entry the rule picks, and a stream with chord steps gives socp's answers.
+Each is a speed change that must not change a result: the scan picks the entry the rule picks,
+and a stream with chord steps gives socp's answers.
 """
 
 from __future__ import annotations
@@ -18,28 +18,6 @@ from graspforce.realtime import kernel as K
 
 # the real-time kernels compile once per session, before these tests (tests/conftest.py)
 pytestmark = pytest.mark.usefixtures("compiled_realtime")
-
-
-@pytest.mark.parametrize("n", [1, 2, 5, 13, 40])
-def test_cholesky_solves_what_numpy_solves(n):
-    rng = np.random.default_rng(n)
-    M = rng.normal(size=(n, n))
-    H = np.zeros((n + 3, n + 3))  # the kernel's buffers are larger than the free block
-    H[:n, :n] = M @ M.T + 0.1 * np.eye(n)
-    want_matrix = H[:n, :n] + 1e-3 * np.eye(n)
-    rhs = rng.normal(size=n + 3)
-    out = np.zeros(n + 3)
-    assert K._chol_factor(H, n, 1e-3)
-    K._chol_resolve(H, n, rhs, out)
-    want = np.linalg.solve(want_matrix, rhs[:n])
-    np.testing.assert_allclose(out[:n], want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
-    L = np.tril(H[:n, :n], -1) + np.diag(1.0 / np.diag(H[:n, :n]))  # 1/L_jj on the diagonal
-    np.testing.assert_allclose(L @ L.T, want_matrix, rtol=1e-10, atol=1e-12)
-
-
-def test_cholesky_refuses_an_indefinite_matrix():
-    H = np.array([[1.0, 2.0], [2.0, 1.0]])
-    assert not K._chol_factor(H, 2, 0.0)
 
 
 def _scan_reference(tabb, tabn, b, r, n, bb, best):

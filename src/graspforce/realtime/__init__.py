@@ -12,23 +12,10 @@ All three batch entry points return one :class:`BatchResult` (arrays first, a me
 
 from __future__ import annotations
 
-import os as _os
-
-from .cache import depends_on as _depends_on
-
-# before any compiled module is imported: their numba caches follow the files they link
-_here = _os.path.dirname(__file__)
-_depends_on(_os.path.join(_here, "kernel.py"), _os.path.join(_here, "cones.py"))
-_depends_on(
-    _os.path.join(_here, "batch_setup.py"),
-    _os.path.join(_here, "kernel.py"),
-    _os.path.join(_here, "cones.py"),
-)
-
-from .batch import solve_many  # noqa: E402
-from .result import BatchResult  # noqa: E402
-from .solver import RealtimeSolver  # noqa: E402
-from .track import track  # noqa: E402
+from .batch import solve_many
+from .result import BatchResult
+from .solver import RealtimeSolver
+from .track import track
 
 __all__ = [
     "BatchResult",

@@ -31,13 +31,17 @@ still open to socp.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
+from .. import numba_cache
 from ..core.tolerances import RANK_RTOL
+from ..solvers import _cholesky
+from . import cones
 from . import kernel as K
+
+# before the first @njit: this file's numba cache follows the files its machine code links
+numba_cache.depends_on(__file__, K.__file__, cones.__file__, _cholesky.__file__)
 
 __all__ = ["CD", "FILLED", "MF", "MI", "SETUP_FAILED", "solve_chunk"]
 
@@ -114,31 +118,14 @@ def _gram(X, m, M):
 
 @njit(cache=True, _nrt=False)
 def _chol_inverse(M, L, Li):
-    """M = L L^T (6 x 6) and Li = L^-1 (both lower triangular); False if not PD."""
-    for j in range(6):
-        for i in range(6):
-            L[i, j] = 0.0
-            Li[i, j] = 0.0
-    for j in range(6):
-        s = M[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return False
-        d = math.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, 6):
-            s2 = M[i, j]
-            for k in range(j):
-                s2 -= L[i, k] * L[j, k]
-            L[i, j] = s2 / d
-    for j in range(6):  # forward substitution, column j of L^-1
-        Li[j, j] = 1.0 / L[j, j]
-        for i in range(j + 1, 6):
-            s = 0.0
-            for k in range(j, i):
-                s -= L[i, k] * Li[k, j]
-            Li[i, j] = s / L[i, i]
+    """M = L L^T (6 x 6) and Li = L^-1 (lower triangular, zeros above); False if not PD.
+    L is scratch: the shared factor's storage (1 / L_jj on its diagonal, _cholesky.factor)."""
+    for i in range(6):
+        for j in range(6):
+            L[i, j] = M[i, j]
+    if not _cholesky.factor(L, 6, 0.0):
+        return False
+    _cholesky.factor_inverse(L, 6, Li)
     return True
 
 

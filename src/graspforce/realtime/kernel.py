@@ -75,8 +75,18 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
+from .. import numba_cache
 from ..core.status import KernelCode
+from ..solvers import _cholesky
+from ..solvers._cholesky import FAST as _FAST
+from ..solvers._cholesky import factor as _chol_factor
+from ..solvers._cholesky import resolve as _chol_resolve
+from ..solvers._cholesky import solve as _chol_solve
+from . import cones
 from .cones import BOUNDARY, INTERIOR, RELEASED, project_contact
+
+# before the first @njit: this file's numba cache follows the files its machine code links
+numba_cache.depends_on(__file__, cones.__file__, _cholesky.__file__)
 
 __all__ = [
     "BAD_INPUT",
@@ -108,10 +118,6 @@ UNDECIDED = KernelCode.UNDECIDED.value
 #: indices into the tolerance section (CF.TOLS)
 TOL_EQ, TOL_CONE, TOL_TORQUE, TOL_NEWTON, TOL_BOUND = 0, 1, 2, 3, 4
 N_TOLS = 5
-#: LLVM flags of the arithmetic-heavy loops (dot products, axpys, the Cholesky factor): sums
-#: may be reordered and fused (vectorised) and divisions become reciprocal products; no
-#: finite-math assumptions, so NaN and infinity tests keep their meaning
-_FAST = {"reassoc", "contract", "nsz", "arcp"}
 #: iterations of the certificate polish
 _POLISH_IT = 12
 #: solved loads kept as warm starts for jumps (nearest b = S g wins, see _pick_start)
@@ -710,54 +716,6 @@ def _times_jacobian4(A, F, nF, o, J, B, mask, c, sparse):
         B[a, o + 3] = a0 * j03 + a1 * j13 + a2 * j23 + a3 * j33
 
 
-@njit(cache=True, _nrt=False)
-def _chol_solve(H, n, delta, rhs, out):
-    """Solve (H + delta I) out = rhs by Cholesky in place (lower triangle); False if not PD."""
-    if not _chol_factor(H, n, delta):
-        return False
-    _chol_resolve(H, n, rhs, out)
-    return True
-
-
-@njit(cache=True, _nrt=False, fastmath=_FAST)
-def _chol_factor(H, n, delta):
-    """H + delta I = L L^T in place: L below the diagonal and 1 / L_jj on it (the solves
-    multiply: a division's latency on their serial chain had more than doubled their cost);
-    False if not PD."""
-    for i in range(n):
-        H[i, i] += delta
-    for j in range(n):
-        s = H[j, j]
-        for kk in range(j):
-            s -= H[j, kk] * H[j, kk]
-        if s <= 0.0:
-            return False
-        inv = 1.0 / math.sqrt(s)
-        H[j, j] = inv
-        for i in range(j + 1, n):
-            s2 = H[i, j]
-            for kk in range(j):
-                s2 -= H[i, kk] * H[j, kk]
-            H[i, j] = s2 * inv
-    return True
-
-
-@njit(cache=True, _nrt=False, fastmath=_FAST)
-def _chol_resolve(H, n, rhs, out):
-    """Solve with the factor of :func:`_chol_factor` in H: L y = rhs by rows, then L^T out = y
-    by axpys along L's rows (contiguous, where the column dot products were strided)."""
-    for i in range(n):
-        s = rhs[i]
-        for kk in range(i):
-            s -= H[i, kk] * out[kk]
-        out[i] = s * H[i, i]
-    for i in range(n - 1, -1, -1):
-        v = out[i] * H[i, i]
-        out[i] = v
-        for kk in range(i):
-            out[kk] -= H[i, kk] * v
-
-
 # ------------------------------------------------------------------ infeasibility certificates
 
 
@@ -766,9 +724,7 @@ def _pure_cone_norm2(pr, wk, v, full):
     """|P_K(zeta)|^2, zeta = -A^T v / 2 on the pure cones, into wk.zt / xt / casest, and with
     ``full`` the Jacobians Jbt and axt = A x (a backtracking trial needs the norm only)."""
     xt = wk.xt
-    Dc = _evaluate(
-        pr, v, wk.zero, wk.zt, xt, wk.Jbt, wk.axt, wk.ths, wk.casest, False, full, full
-    )
+    Dc = _evaluate(pr, v, wk.zero, wk.zt, xt, wk.Jbt, wk.axt, wk.ths, wk.casest, False, full, full)
     acc = 0.0
     for j in range(pr.m):
         acc += xt[j] * xt[j]

@@ -4,7 +4,7 @@ The algorithm is the one :mod:`._ipm`'s docstring describes (Boyd & Vandenberghe
 11.7, Mehrotra's centring rule): this module only moves its loop into compiled code, because
 at the sizes of the paper's grasps (d <= 54) a numpy iteration was ~0.2 ms of Python call
 overhead around ~0.02 ms of arithmetic.  Dense products use BLAS (numba's ``np.dot``), the
-factorisation LAPACK (numba's ``np.linalg.cholesky``).
+factorisation the compiled code's one Cholesky (:mod:`._cholesky`).
 
 Data layout (all float64 C-contiguous, int64 indices): ``B`` (m, d) with x = x0 + B gamma;
 contact i's normal component is row ``normal[i]`` and its tangential components are rows
@@ -23,6 +23,12 @@ from functools import cache
 
 import numpy as np
 from numba import njit
+
+from .. import numba_cache
+from . import _cholesky
+
+# before the first @njit: this file's numba cache follows the files its machine code links
+numba_cache.depends_on(__file__, _cholesky.__file__)
 
 __all__ = ["CODES", "ensure_compiled", "interpreted_loop", "newton_loop"]
 
@@ -90,29 +96,12 @@ def _hessian(B, normal, tptr, tidx, zc, u, r, n, phase1, Q2):
 
 
 @njit(cache=True)
-def _solve_chol(L, b):
-    """x with L L^T x = b (L lower triangular)."""
-    n = b.size
-    y = np.empty(n)
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= L[i, k] * y[k]
-        y[i] = s / L[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
-    return x
-
-
-@njit(cache=True)
 def _direction(L, J, hv, z, rd, target):
-    """(dv, dz) for the centring target sigma mu (solvers/_ipm.py's _direction)."""
+    """(dv, dz) for the centring target sigma mu (solvers/_ipm.py's _direction); L the factor
+    of the Newton matrix in :func:`._cholesky.factor`'s storage."""
     rc = z * hv - target
-    dv = _solve_chol(L, -rd - np.dot(J.T, rc / hv))
+    dv = -rd - np.dot(J.T, rc / hv)
+    _cholesky.resolve(L, dv.size, dv, dv)
     dz = -(rc + z * np.dot(J, dv)) / hv
     return dv, dz
 
@@ -185,15 +174,8 @@ def newton_loop(B, x0, normal, tptr, tidx, LN, lb, Q2, q2, gamma, t, phase1, z, 
         M = _hessian(B, normal, tptr, tidx, z[:nc], u, r, n, phase1, Q2)
         Js = J * np.sqrt(z / hv).reshape(k, 1)
         M += np.dot(Js.T, Js)
-        for c in range(n):
-            M[c, c] += 1e-12
-        ok = True
-        try:
-            L = np.linalg.cholesky(M)
-        except Exception:  # not positive definite
-            ok = False
-            L = M
-        if not ok or not np.all(np.isfinite(L)):
+        L = M  # factored in place, + 1e-12 I
+        if not _cholesky.factor(L, n, 1e-12) or not np.all(np.isfinite(L)):
             return g, t, z, it - 1, _SINGULAR
         # Mehrotra's centring: sigma from the affine step's gap reduction
         dv, dz = _direction(L, J, hv, z, rd, 0.0)
@@ -248,6 +230,10 @@ def interpreted_loop():
         py = getattr(obj, "py_func", None)  # a numba dispatcher's Python function
         if py is not None:
             scope[name] = types.FunctionType(py.__code__, scope, name, py.__defaults__)
+    # the shared Cholesky's Python functions (factor and resolve call no compiled code)
+    scope["_cholesky"] = types.SimpleNamespace(
+        **{name: obj.py_func for name, obj in vars(_cholesky).items() if hasattr(obj, "py_func")}
+    )
     loop = scope["newton_loop"]
 
     def run(*args):
