@@ -1,5 +1,11 @@
 """A read-only view of one RealtimeSolver's kernel buffers by section, for white-box tests of
-the kernel's invariants (what the compiled code keeps in its buffers between solves)."""
+the kernel's invariants (what the compiled code keeps in its buffers between solves).
+
+The one place tests read RealtimeSolver's private state (``_ci``, ``_cf``, ``_wf``, ``_wi``):
+a test that needs what the kernel did on a load (iterations, line-search trials, speculative
+polishes) reads the public ``RealtimeSolver.last_stats`` instead; a test that comes here
+checks the buffers themselves (the warm-start table, the speculative gate's kmax, the row
+masks, the saved state) and says so.  A change of the kernel's layout breaks only this file."""
 
 from __future__ import annotations
 

@@ -146,6 +146,34 @@ def test_solve_into_writes_the_same_forces():
             assert abs(out @ out - sol.objective) <= 1e-6 * max(1.0, sol.objective)
 
 
+def test_last_stats_count_the_kernel_work_of_the_last_load():
+    """last_stats: zero before the first load and after reset, the answer's iteration count
+    after solve and after solve_into (which returns no Solution), read-only."""
+    import dataclasses
+
+    problem = rt_problem(6, "soft", seed=15)
+    rt = RealtimeSolver(problem)
+    assert rt.last_stats == gf.realtime.KernelStats(0, 0, 0)
+    out = np.empty(problem.n_vars)
+    seen = 0
+    for g in _loads(problem, 20, seed=16):
+        rt.reset()
+        sol = rt.solve(g)
+        stats = rt.last_stats
+        assert stats.iterations == sol.iterations
+        assert stats.line_search_trials >= (1 if sol.iterations else 0)
+        assert 0 <= stats.speculative_polishes <= 2
+        rt.reset()
+        rt.solve_into(g, out)  # the same cold solve: the same work, no Solution
+        assert rt.last_stats == stats
+        seen += stats.iterations > 0
+    assert seen > 0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        stats.iterations = 0  # type: ignore[misc]
+    rt.reset()
+    assert rt.last_stats == gf.realtime.KernelStats(0, 0, 0)
+
+
 def test_trajectory_crosses_into_infeasible_and_back():
     """A carried object accelerates upward so hard the joints give out, then slows down."""
     problem = rt_problem(3, "soft", seed=22)

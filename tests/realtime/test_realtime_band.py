@@ -68,5 +68,5 @@ def test_soft_sweep_line_searches_stay_short():
     trials = []
     for g in np.ascontiguousarray(loads):
         rt.solve_into(g, out)
-        trials.append(int(rt._info[3]))
+        trials.append(rt.last_stats.line_search_trials)
     assert np.percentile(trials, 99) <= 20

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _kernel_view import KernelView
 from graspforce.realtime.cones import BOUNDARY, INTERIOR, RELEASED
 from graspforce.realtime.kernel import _hessian_arrays
 
@@ -88,14 +89,14 @@ def test_row_contacts_stay_in_their_sections():
     p = scenarios.paper_grasp("cylinder", "soft").problem
     rt = RealtimeSolver(p)
     rt.solve(scenarios.loads("cylinder")[5])
-    nc, m, r, q, k = (int(v) for v in rt._ci[:5])
-    bi = K.bounds(K.layout(nc, m, r, q, k)[2])
-    mask = rt._wi[bi[K.WI.ROWMASK] : bi[K.WI.ROWMASK + 1]]
-    con = rt._wi[bi[K.WI.ROWCON] : bi[K.WI.ROWCON + 1]].reshape(r + q, nc + 1)
-    assert mask.size == r + q + 1 and mask[-1] == 1
+    view = KernelView(rt)  # white-box: the kernel's own buffers
+    nc, r, nrow = view.nc, view.r, view.nrow
+    mask = view.wi(K.WI.ROWMASK)
+    con = view.wi(K.WI.ROWCON).reshape(nrow, nc + 1)
+    assert mask.size == nrow + 1 and mask[-1] == 1
     assert (con[:r, 0] == nc).all()  # equality rows: every contact listed
     assert (mask[:r] == (1 << nc) - 1).all()
-    A = rt._cf[: (r + q) * m].reshape(r + q, m)  # CF.A is the first section
-    for i in range(r, r + q):
+    A = view.A
+    for i in range(r, nrow):
         touched = [c for c in range(nc) if np.any(A[i, p.offsets[c] : p.offsets[c + 1]] != 0)]
         assert list(con[i, 1 : 1 + con[i, 0]]) == touched

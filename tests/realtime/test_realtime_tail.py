@@ -14,6 +14,7 @@ from test_realtime_certificate import assert_certifies
 
 import graspforce as gf
 import graspforce.scenarios as scenarios
+from _kernel_view import KernelView
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
 
@@ -33,8 +34,8 @@ def _run(rt: RealtimeSolver, loads: np.ndarray):
     codes, its, trials = [], [], []
     for g in loads:
         codes.append(rt.solve_into(g, out))
-        its.append(int(rt._info[0]))
-        trials.append(int(rt._info[3]))
+        its.append(rt.last_stats.iterations)
+        trials.append(rt.last_stats.line_search_trials)
     return np.array(codes), np.array(its), np.array(trials)
 
 
@@ -66,13 +67,14 @@ def test_infeasible_loads_are_certified_in_few_iterations():
 
 def test_the_gate_follows_the_forces_solved():
     """kmax is the largest |x| / force scale of the optimal loads; a fresh or reset solver has
-    none, and then nothing is speculative (the budget of a load stays whole)."""
+    none, and then nothing is speculative (the budget of a load stays whole).  White-box: kmax
+    is kernel state, read through tests/_kernel_view.py."""
     problem, loads = _random_stream("cylinder", "soft")
     rt = RealtimeSolver(problem)
-    kmax = rt._table[2]
+    kmax = KernelView(rt).wf(K.WF.KMAX)  # a live view of the kernel's buffer
     assert kmax[0] == 0.0
     rt.solve(loads[0])
-    assert rt._wi[-1] == K._SPEC_TRIES  # no solved load before it: no speculative polish
+    assert rt.last_stats.speculative_polishes == 0  # no solved load before it
     sol = rt.solve(loads[1])
     assert sol.found
     scale = max(np.abs(loads[1]).max(), problem.min_normal.max())
@@ -105,7 +107,8 @@ def test_a_failed_speculation_costs_time_only():
     used = 0
     for g in loads:
         got, want = rt.solve(g), socp.solve(g)
-        used += K._SPEC_TRIES - int(rt._wi[-1])
+        used += rt.last_stats.speculative_polishes
+        assert rt.last_stats.speculative_polishes <= K._SPEC_TRIES
         assert got.status == want.status == "optimal"
         assert got.objective == pytest.approx(want.objective, rel=1e-6)
     assert used >= 1  # the path was taken

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _kernel_view import KernelView
 from _rt_grasps import rt_problem
 from graspforce.realtime import RealtimeSolver
 from graspforce.realtime import kernel as K
@@ -61,12 +62,13 @@ def test_a_multiple_of_a_solved_load_starts_at_its_answer():
 
 
 def test_table_keeps_its_size_and_resets():
+    """White-box (tests/_kernel_view.py): the table's counters in the kernel's int buffer."""
     problem = rt_problem(4, "hard", seed=24, torque_limits=False, min_normal=False)
     rt = RealtimeSolver(problem)
     rng = np.random.default_rng(25)
     for g in rng.normal(size=(K.N_TABLE + 40, 6)) * [5, 5, 5, 0.1, 0.1, 0.1]:
         rt.solve(g)
-    tab = rt._table[0]
+    tab = KernelView(rt).wi(K.WI.TAB)  # entries in use, next to overwrite (a live view)
     assert tab[0] <= K.N_TABLE and 0 <= tab[1] < K.N_TABLE
     rt.reset()
     assert tab[0] == 0 and not np.any(rt.multipliers)

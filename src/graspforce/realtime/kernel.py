@@ -1542,6 +1542,7 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
     info[1] = math.nan
     info[2] = math.nan
     info[3] = 0.0
+    wk.spec[0] = _SPEC_TRIES  # here, so that every return leaves this load's count
     for j in range(pr.m):
         lam[j] = math.nan
     code, bmax, scale = _load_vector(g, pr, wk)
@@ -1557,7 +1558,6 @@ def solve_one(g, cf, ci, wf, wi, lam, maxit, info):
     rmax = tols[TOL_BOUND] * scale
     # no speculation without a solved load (a cold solve, a batch member): rspec = rmax
     rspec = _SPEC_MULT * wk.kmax[0] * scale if wk.kmax[0] > 0.0 else rmax
-    wk.spec[0] = _SPEC_TRIES
     plain = True  # no smoothing target: the table's entries solve the same problem
     for j in range(pr.m):
         if x0[j] != 0.0:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import operator
 import time
+from dataclasses import dataclass
 from functools import partial
 from typing import Any, NamedTuple
 
@@ -42,7 +43,7 @@ from .certificate import KernelDuals, lazy_solution, optimal_solution, pick_ray
 from .notice import compile_notice
 from .result import BatchResult, actuator_rows
 
-__all__ = ["COMPILED", "RealtimeSolver"]
+__all__ = ["COMPILED", "KernelStats", "RealtimeSolver"]
 
 #: the compiled functions RealtimeSolver calls (see graspforce.compiling: first use)
 COMPILED = Target(
@@ -194,6 +195,30 @@ def _min_normal(form: ConicForm) -> np.ndarray:
     return f
 
 
+@dataclass(frozen=True)
+class KernelStats:
+    """What the compiled kernel did on the last load it solved (:attr:`RealtimeSolver.last_stats`).
+
+    All zero before the first load and after :meth:`RealtimeSolver.reset`.  A load the
+    kernel handed to ``socp`` (a fallback) keeps the kernel's own counts.
+
+    Attributes
+    ----------
+    iterations : Newton iterations (0: the warm start or the table's start already solved it,
+        or the load was decided before the loop: outside range(G), a kept certificate).
+        The same count as the answer's ``Solution.iterations`` when the kernel answered.
+    line_search_trials : trial points the line searches evaluated, over all iterations (one
+        per accepted full step; more when steps were shortened).
+    speculative_polishes : certificate polishes tried below the Farkas-bound gate, because a
+        candidate ray's bound exceeded the forces of every load solved before (at most 2
+        per load; see :mod:`graspforce.realtime.kernel`).
+    """
+
+    iterations: int
+    line_search_trials: int
+    speculative_polishes: int
+
+
 #: problem attributes the set-up depends on (checked on every solve, see _check_unchanged)
 _WATCHED = ("G", "mu", "torsion", "min_normal", "jacobian", "torque_lower", "torque_upper")
 _get_watched = operator.attrgetter(*_WATCHED)
@@ -341,6 +366,8 @@ class RealtimeSolver:
         self._theta = wsec[K.WF.THETA]  # the cone-root guesses
         self._state = isec[K.WI.STATE]  # 1: the saved state is valid
         self._has_cert = isec[K.WI.HAS_CERT]  # 1: an exact certificate is kept
+        self._spec = isec[K.WI.SPEC]  # speculative polishes left (set per load by the kernel)
+        self._spec[:] = K._SPEC_TRIES  # none used yet
         # warm-start table, previous b, the largest force seen (the speculative gate)
         self._table = (isec[K.WI.TAB], wsec[K.WF.PREVB], wsec[K.WF.KMAX])
         self._winv = winv
@@ -476,6 +503,18 @@ class RealtimeSolver:
         self._state[:] = 0  # no saved state
         for arr in self._table:  # an empty table; w = 0 is the start for b = 0
             arr[:] = 0
+        self._info[:] = 0.0  # last_stats: no load solved since
+        self._spec[:] = K._SPEC_TRIES
+
+    @property
+    def last_stats(self) -> KernelStats:
+        """What the compiled kernel did on the last load (:class:`KernelStats`: iterations,
+        line-search trials, speculative polishes); read-only, a new object per access."""
+        return KernelStats(
+            iterations=int(self._info[0]),
+            line_search_trials=int(self._info[3]),
+            speculative_polishes=K._SPEC_TRIES - int(self._spec[0]),
+        )
 
     @property
     def multipliers(self) -> np.ndarray:
