@@ -5,16 +5,22 @@ Run:  OPENBLAS_NUM_THREADS=1 python benchmarks/certificate.py [--loads N] [--gra
 
 For each case, the primal answers of ``--source`` (default socp: Clarabel's answers, accurate to
 its 1e-10 gap, i.e. ~1e-5 s along the active faces, the hardest realistic input; nonlinear's
-are polished to ~1e-13) are certified by from_primal, and by the previous implementation (the
-least squares in z with unit weights and explicit cone columns, kept below as ``legacy``) in the
-same process on the same answers.  Per case: median / p99 wall time [ms] and thread CPU time
-median [ms] of each, the ratio of medians, the dual residual's median / p99 / max, and how many
+are polished to ~1e-13) are certified by from_primal.  Per case: median / p99 wall time [ms]
+and thread CPU time median [ms], the dual residual's median / p99 / max, and how many
 certificates hold.  Cases: the paper's grasps (hard and soft, N loads from
 ``scenarios.loads``) and K random 15-contact grasps with binding torque limits
 (tests/_random_grasps.py), hard and soft with mu_t = 1, 3, 10 mm, N loads each scaled from the
 feasible one; and last, 1 %-off answers of those grasps (0.99 lambda* + 0.01 lambda_0,
 feasible), which must be rejected ("holds" should read 0), for the cost of a rejection.
 Prints the machine's load average.  A timing is a figure, not a test.
+
+The previous recovery (least squares in z with unit weights and explicit cone columns) was
+timed beside it here until the weighted one had replaced it; that copy was dropped (it read
+the private active-set helper of core._kkt and had to follow its every change).  Its last
+run (``--loads 20 --grasps 2``, load average 3.9): dual residual median 4e-7 .. 1e-6 and max
+up to 6e-5 on every case but the tip, ``holds`` on 7/18 (tripod SF) to 28/40 (random 15 HF)
+of the answers, 3-11x the wall time of the weighted recovery, which held on all of them.
+The accuracy is tested against cvxpy's duals in tests/core/test_from_primal.py.
 """
 
 from __future__ import annotations
@@ -22,82 +28,15 @@ from __future__ import annotations
 import argparse
 import os
 import time
-from typing import Any
 
 import numpy as np
 from _common import random_grasp
-from scipy import sparse
 
 import graspforce as gf
-from graspforce.core import _kkt as kkt
 
 # time the compiled kernels: wait for numba here rather than let socp answer meanwhile
 # (graspforce.compiling)
 os.environ.setdefault("GRASPFORCE_COMPILE", "sync")
-
-
-# ----------------------------------------------------------- the previous implementation
-def _legacy_columns(p, lam, s, t):
-    cols: list[Any] = [sparse.csr_matrix(p.G.T)]
-    k, nc, ni = p.n_joints, p.n_contacts, p.normal_index
-    joints = np.zeros(0, dtype=int)
-    if p.jacobian is not None:
-        joints = np.asarray(kkt._sets(p, lam, s, np.zeros(nc), t)[0], dtype=int)
-        cols.append(sparse.csr_matrix(p.jacobian[:, joints]))
-    ln = lam[ni]
-    fmin = np.flatnonzero((p.min_normal > 0) & (ln <= p.min_normal + t * s))
-    fmax = np.zeros(0, dtype=int)
-    if p.max_normal is not None:
-        fmax = np.flatnonzero(np.isfinite(p.max_normal) & (ln >= p.max_normal - t * s))
-    cols.append(_unit(p.n_vars, ni[fmin], -1.0))
-    cols.append(_unit(p.n_vars, ni[fmax], 1.0))
-    d, margins = p.cone_scaling, p.cone_margins(lam)
-    rows, colidx, vals, n = [], [], [], 0
-    for i in range(nc):
-        a, b = p.offsets[i], p.offsets[i + 1]
-        if np.abs(lam[a:b]).max() <= t * s:
-            rows += list(range(a, b))
-            colidx += list(range(n, n + b - a))
-            vals += [-1.0] * (b - a)
-            n += b - a
-        elif margins[i] <= t * s:
-            u = d[a:b] * lam[a:b]
-            ray = d[a:b] * np.concatenate([[u[0]], -u[1:]])
-            rows += list(range(a, b))
-            colidx += [n] * (b - a)
-            vals += list(-ray / np.linalg.norm(ray))
-            n += 1
-    cols.append(sparse.csc_matrix((vals, (rows, colidx)), shape=(p.n_vars, n)))
-    cuts = np.cumsum([6, joints.size, fmin.size, fmax.size])
-
-    def unpack(u):
-        y, tj, vf, vx = np.split(u, cuts)[:4]
-        tau = p.jacobian.T @ lam if p.jacobian is not None else np.zeros(0)
-        up, lo = np.zeros(k), np.zeros(k)
-        if joints.size:
-            at_up = np.abs(tau[joints] - p.torque_upper[joints]) <= np.abs(
-                tau[joints] - p.torque_lower[joints]
-            )
-            up[joints] = np.where(at_up, tj, 0.0)
-            lo[joints] = np.where(at_up, 0.0, -tj)
-        nu_min, nu_max = np.zeros(nc), np.zeros(nc)
-        nu_min[fmin], nu_max[fmax] = vf, vx
-        return {"y": y, "nu_lower": lo, "nu_upper": up, "nu_min": nu_min, "nu_max": nu_max}
-
-    return sparse.hstack(cols, format="csc"), unpack
-
-
-def _unit(m, rows, sign):
-    n = rows.size
-    return sparse.csc_matrix((np.full(n, sign), (rows, np.arange(n))), shape=(m, n))
-
-
-def legacy(p, g, lam):
-    """from_primal as it was before (least squares in z, unit weights)."""
-    s = kkt.tolerance_scale(p, g, lam)
-    A, unpack = _legacy_columns(p, lam, s, gf.core.solution.TOLERANCES["set"])
-    u = np.linalg.lstsq(A.toarray(), -2.0 * lam, rcond=None)[0]
-    return gf.Certificate.from_multipliers(p, g, lam, **unpack(u))
 
 
 # ------------------------------------------------------------------------------ the figures
@@ -114,18 +53,13 @@ def _measure(fn, answers):
 
 
 def run_case(label: str, answers: list) -> None:
-    new = _measure(gf.Certificate.from_primal, answers)
-    old = _measure(legacy, answers)
+    wall, cpu, dual, held = _measure(gf.Certificate.from_primal, answers)
     n = len(answers)
-    print(f"{label:28s} n={n:4d}", end="")
-    for tag, (wall, cpu, dual, held) in (("new", new), ("before", old)):
-        print(
-            f" | {tag}: {np.median(wall):.2f}/{np.percentile(wall, 99):.2f} ms "
-            f"(cpu {np.median(cpu):.2f}/{np.percentile(cpu, 99):.2f}) dual {np.median(dual):.0e}/"
-            f"{np.percentile(dual, 99):.0e}/{dual.max():.0e} holds {held}/{n}",
-            end="",
-        )
-    print(f" | ratio {np.median(old[0]) / np.median(new[0]):.1f}x")
+    print(
+        f"{label:28s} n={n:4d} | {np.median(wall):.2f}/{np.percentile(wall, 99):.2f} ms "
+        f"(cpu {np.median(cpu):.2f}/{np.percentile(cpu, 99):.2f}) dual {np.median(dual):.0e}/"
+        f"{np.percentile(dual, 99):.0e}/{dual.max():.0e} holds {held}/{n}"
+    )
 
 
 def answers_of(cases, method: str) -> list:

@@ -4,7 +4,8 @@ The answers certified here come from ``socp`` (Clarabel, accurate to its 1e-10 g
 ~1e-5 s along the active faces) and ``nonlinear`` (polished); the multipliers are checked
 against cvxpy's duals (tests/_cvxpy_duals.py) on soft contacts with small torsional friction
 mu_t and binding torque limits, where the previous recovery reached a dual residual of
-1e-6 .. 1e-4 and ``holds`` failed on 30-80 % of the answers (benchmarks/certificate.py).
+1e-6 .. 1e-4 and ``holds`` failed on 30-80 % of the answers (its last figures are in
+benchmarks/certificate.py's docstring).
 """
 
 from __future__ import annotations
