@@ -69,3 +69,22 @@ def test_factor_inverse_is_the_inverse_of_the_factor(n):
 )
 def test_factor_refuses_what_is_not_positive_definite(H):
     assert not C.factor(np.array(H), 2, 0.0)
+
+
+@pytest.mark.parametrize("n", [1, 5, 40])
+def test_factor_numpy_gives_the_compiled_factors_storage(n):
+    """The LAPACK twin (interpreted runs of the nonlinear loop) writes what factor writes."""
+    H = _spd(n, 3, 20 + n)
+    H[:n, :n][np.triu_indices(n, 1)] = 5.0  # the upper triangle must be left alone
+    want = H.copy()
+    assert C.factor(want, n, 1e-3)
+    got = H.copy()
+    assert C.factor_numpy(got, n, 1e-3)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    "H", [[[1.0, 2.0], [2.0, 1.0]], [[0.0, 0.0], [0.0, 1.0]], [[np.nan, 0.0], [0.0, 1.0]]]
+)
+def test_factor_numpy_refuses_what_factor_refuses(H):
+    assert not C.factor_numpy(np.array(H), 2, 0.0)

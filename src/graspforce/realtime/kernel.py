@@ -78,6 +78,9 @@ from numba import njit
 from .. import numba_cache
 from ..core.status import KernelCode
 from ..solvers import _cholesky
+
+# the Cholesky of H_FF is the compiled code's one (shared with the batch set-up and the
+# nonlinear method's interior-point loop), and its fastmath flags are the kernel's too
 from ..solvers._cholesky import FAST as _FAST
 from ..solvers._cholesky import factor as _chol_factor
 from ..solvers._cholesky import resolve as _chol_resolve

@@ -13,6 +13,11 @@ holds 1 / L_jj: the solves then multiply, where a division's latency on their se
 more than doubled their cost in the real-time kernel.  :func:`resolve` and
 :func:`factor_inverse` read that storage.
 
+:func:`factor_numpy` gives :func:`factor`'s storage by LAPACK, for code that runs the compiled
+functions' Python source while numba compiles them (:func:`._ipm_kernel.interpreted_loop`):
+there the triple loop of :func:`factor` costs ~20 ms at n = 55 (the cylinder's interior-point
+system), LAPACK 0.1 ms.
+
 Compiled with ``_nrt=False`` (no allocation, no reference counting: see the real-time kernel's
 docstring) and with :data:`FAST`.  Every function takes the used size n explicitly, so a caller
 factors the leading n x n block of a preallocated buffer.
@@ -26,9 +31,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-__all__ = ["FAST", "factor", "factor_inverse", "resolve", "solve"]
+__all__ = ["FAST", "factor", "factor_inverse", "factor_numpy", "resolve", "solve"]
 
 #: LLVM flags of the arithmetic-heavy loops (dot products, axpys, the Cholesky factor): sums
 #: may be reordered and fused (vectorised) and divisions become reciprocal products; no
@@ -98,3 +104,21 @@ def factor_inverse(H, n, Li):
             for kk in range(j, i):
                 s -= H[i, kk] * Li[kk, j]
             Li[i, j] = s * H[i, i]
+
+
+def factor_numpy(H, n, delta):
+    """:func:`factor` by LAPACK (``np.linalg.cholesky``), for interpreted runs: the same
+    storage in H (L below the diagonal, 1 / L_jj on it, the upper triangle untouched); False
+    if not positive definite."""
+    A = H[:n, :n]
+    try:
+        L = np.linalg.cholesky(A + delta * np.eye(n))
+    except np.linalg.LinAlgError:
+        return False
+    d = np.diag(L)
+    if not np.all(d > 0.0):  # NaN: LAPACK need not raise
+        return False
+    low = np.tril_indices(n, -1)
+    A[low] = L[low]
+    A[np.diag_indices(n)] = 1.0 / d
+    return True

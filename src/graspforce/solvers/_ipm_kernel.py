@@ -230,9 +230,10 @@ def interpreted_loop():
         py = getattr(obj, "py_func", None)  # a numba dispatcher's Python function
         if py is not None:
             scope[name] = types.FunctionType(py.__code__, scope, name, py.__defaults__)
-    # the shared Cholesky's Python functions (factor and resolve call no compiled code)
+    # the shared Cholesky interpreted: its factor by LAPACK (the same storage; the Python
+    # triple loop would cost ~20 ms per iteration on the cylinder), its solve as written
     scope["_cholesky"] = types.SimpleNamespace(
-        **{name: obj.py_func for name, obj in vars(_cholesky).items() if hasattr(obj, "py_func")}
+        factor=_cholesky.factor_numpy, resolve=_cholesky.resolve.py_func
     )
     loop = scope["newton_loop"]
 
