@@ -1,0 +1,83 @@
+"""The coplanar tripod against Table 9's n and o columns (docs/fidelity.md, "The fit at
+mu = 2"): the claims the section makes, recomputed at its committed points."""
+
+import importlib.util
+
+import numpy as np
+import pytest
+
+import graspforce as gf
+from _paths import BENCHMARKS
+
+
+def _load():
+    spec = importlib.util.spec_from_file_location("tripod_fit", BENCHMARKS / "tripod_fit.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+F = _load()
+#: the committed best points of docs/fidelity.md (single load: index and middle angles from
+#: the thumb's [deg], the total load's elevation and azimuth [rad])
+HAND_BEST = (81.018, 170.804, 0.12, 0.285)  # --fit all --hand
+SPLIT_BEST = (226.031, 305.057, -0.342, 0.855)  # --fit lp1020 (LP-4 held out)
+MIDDLE_O_LP4 = F.KEYS.index((2, 2, 0))
+
+
+def _factors(x):
+    return 2 ** np.abs(F.log2_residuals(x, "single", ref="nonlinear"))
+
+
+def test_single_load_parameters_cover_the_family():
+    """Every ratio is unchanged by scaling the load and by turning the pads and the load
+    together about the axis, so (two spacings, the load's direction) is every coplanar
+    layout at every single load: the 4-parameter search is over the whole family."""
+    th, w = F.single_load(HAND_BEST)
+    base = F.cells_at(F.problem(th), w)
+    turn = np.radians(37.0)
+    rot = np.array([[np.cos(turn), -np.sin(turn), 0], [np.sin(turn), np.cos(turn), 0], [0, 0, 1]])
+    w2 = w.copy()
+    w2[:3] = 3.7 * rot @ w[:3]
+    moved = F.cells_at(F.problem(np.array(th) + 37.0), w2)
+    assert np.allclose(moved, base, rtol=1e-5, atol=1e-9)
+
+
+def test_coplanar_lp_moves_no_t_and_the_o_differences_sum_to_zero():
+    """null(G) of the coplanar layout: no t component, and the axial moment row makes the
+    o components of lambda_LP - lambda_nl sum to zero (every o = the pad's in-plane
+    tangent at radius r), whatever the load."""
+    th, w = F.single_load(SPLIT_BEST)
+    pb = F.problem(th)
+    ref = np.asarray(gf.solve(pb, w, method="nonlinear").forces)
+    for s in F.LP:
+        d = np.asarray(gf.solve(pb, w, method="linear", segments=s).forces) - ref
+        assert np.abs(d[:, 1]).max() < 1e-7 * np.abs(ref).max()
+        assert abs(d[:, 2].sum()) < 1e-7 * np.abs(ref).max()
+        assert np.abs(d[:, [0, 2]]).max() > 1e-3 * np.abs(ref).max()  # n and o do move
+
+
+def test_best_single_load_misses_the_target_at_the_middle_o_lp4_cell():
+    """The committed claim: the best coplanar layout and load at mu = 2 (the paper's) is a
+    factor 3.41 off, at the middle's o column under LP-4, where LP-4 sets the middle's o to
+    zero (a 100 % cell against the paper's 340.6 %); the other 17 cells are within 3.1."""
+    f = _factors(HAND_BEST)
+    assert np.argmax(f) == MIDDLE_O_LP4
+    assert f.max() == pytest.approx(340.6 / 100.0, rel=0.01)
+    assert np.delete(f, MIDDLE_O_LP4).max() < 3.1
+    th, w = F.single_load(HAND_BEST)
+    lp4 = np.asarray(gf.solve(F.problem(th), w, method="linear", segments=4).forces)
+    assert abs(lp4[2, 2]) < 1e-6 * np.abs(lp4).max()
+
+
+def test_fit_on_lp10_lp20_and_its_held_out_lp4_cells():
+    """Fitted on the 12 LP-10/LP-20 cells: a factor 2.66 (the middle's o, which LP-10 and
+    LP-20 move alike while the paper's 71.3 % and 10.6 % differ 6.7x); held out LP-4:
+    a factor 3.41."""
+    f = _factors(SPLIT_BEST)
+    fitted = F.fitted_mask("lp1020")
+    assert f[fitted].max() == pytest.approx(2.66, rel=0.02)
+    assert f[~fitted].max() == pytest.approx(3.41, rel=0.02)
+    middle_o = [F.KEYS.index((2, 2, j)) for j in (1, 2)]
+    v = F.cells(SPLIT_BEST, "single", ref="nonlinear")[middle_o]
+    assert v[0] == pytest.approx(v[1], rel=1e-6)
