@@ -29,7 +29,9 @@ Run (about 3-4 minutes per line on a loaded core):
 
     PYTHONPATH=src python benchmarks/tripod_fit.py --statistic single --fit all
     PYTHONPATH=src python benchmarks/tripod_fit.py --statistic single --fit lp1020
-    PYTHONPATH=src python benchmarks/tripod_fit.py --statistic mean --fit all --maxiter 15
+    PYTHONPATH=src python benchmarks/tripod_fit.py --statistic single --fit all --lp4-faces
+    PYTHONPATH=src python benchmarks/tripod_fit.py --classify 1000
+    PYTHONPATH=src python benchmarks/tripod_fit.py --statistic median --fit all --maxiter 25
 """
 
 from __future__ import annotations
@@ -126,6 +128,10 @@ def log2_residuals(x, statistic: str, ref: str = "socp") -> np.ndarray:
 
 
 def fitted_mask(fit: str) -> np.ndarray:
+    """``all``; ``lp1020`` (LP-4 held out); ``all-but-middle-o4`` (the one cell no single
+    load reaches left out, to see whether the other 17 can meet the target)."""
+    if fit == "all-but-middle-o4":
+        return np.array([key != (2, 2, 0) for key in KEYS])
     return np.array([True if fit == "all" else j > 0 for _, _, j in KEYS])
 
 
@@ -154,13 +160,26 @@ def angles(x, statistic: str, hand: bool) -> np.ndarray:
     return x
 
 
-def fit(statistic: str, which: str, seed=1, maxiter=40, popsize=15, hand=False):
+def lp4_zero_o(x) -> np.ndarray:
+    """(3,) bool: which contacts LP-4 gives lambda_o = 0 at the single load ``x``.
+
+    LP-4's cone is |l_t| + |l_o| <= mu l_n; at its vertex (at most 6 of the 12 edge weights
+    nonzero, one on each contact's t edge) either some contact has l_o = 0 (its o cell is
+    exactly 100 %) or all three sit on their square's faces (docs/fidelity.md)."""
+    th, w = single_load(x)
+    lam = np.asarray(gf.solve(problem(th), w, method="linear", segments=4).forces, float)
+    return np.abs(lam[:, 2]) < 1e-7 * np.abs(lam).max()
+
+
+def fit(statistic: str, which: str, seed=1, maxiter=40, popsize=15, hand=False, faces=False):
     """Differential evolution on the worst fitted |log2| cell; returns (x, residuals)
-    with x's angles absolute."""
+    with x's angles absolute. ``faces``: only loads where LP-4 keeps every l_o != 0."""
     mask = fitted_mask(which)
 
     def score(x):
         x = angles(x, statistic, hand)
+        if faces and lp4_zero_o(x).any():
+            return BAD
         return float(np.abs(log2_residuals(x, statistic)[mask]).max())
 
     res = differential_evolution(
@@ -174,6 +193,8 @@ def fit(statistic: str, which: str, seed=1, maxiter=40, popsize=15, hand=False):
 def report(x, r, statistic: str, which: str) -> None:
     mask = fitted_mask(which)
     print(f"statistic {statistic}, fitted {which}: x = {np.round(x, 3).tolist()}")
+    if statistic == "single":
+        print(f"  LP-4 sets l_o = 0 at (thumb, index, middle): {lp4_zero_o(x).tolist()}")
     print(f"  worst fitted cell: a factor {2 ** np.abs(r[mask]).max():.2f}")
     if not mask.all():
         print(f"  worst held-out cell: a factor {2 ** np.abs(r[~mask]).max():.2f}")
@@ -187,16 +208,47 @@ def report(x, r, statistic: str, which: str) -> None:
         )
 
 
+def classify(n: int, seed: int = 5) -> None:
+    """``n`` random single loads of the family (uniform spacings and load direction): how
+    many LP-4 vertices have some l_o = 0 (type ii) or none (iii), and the best factor of
+    each type."""
+    rng = np.random.default_rng(seed)
+    best = {"ii": np.inf, "iii": np.inf}
+    count = {"ii": 0, "iii": 0}
+    for _ in range(n):
+        x = (rng.uniform(1, 359), rng.uniform(1, 359), np.arcsin(rng.uniform(-1, 1)),
+             rng.uniform(-np.pi, np.pi))  # fmt: skip
+        r = log2_residuals(x, "single")
+        if (r >= BAD).any():
+            continue
+        kind = "ii" if lp4_zero_o(x).any() else "iii"
+        count[kind] += 1
+        best[kind] = min(best[kind], 2 ** float(np.abs(r).max()))
+    for kind in ("ii", "iii"):
+        print(f"  type ({kind}): {count[kind]} loads, best worst cell a factor {best[kind]:.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--statistic", choices=("single", "mean", "median"), default="single")
-    ap.add_argument("--fit", choices=("all", "lp1020"), default="all")
+    ap.add_argument("--fit", choices=("all", "lp1020", "all-but-middle-o4"), default="all")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--maxiter", type=int, default=40)
     ap.add_argument("--hand", action="store_true", help="pad spacings a hand can take")
+    ap.add_argument(
+        "--lp4-faces", action="store_true", help="single: only loads where LP-4 keeps o != 0"
+    )
+    ap.add_argument("--classify", type=int, metavar="N", help="N random loads by LP-4 type")
     args = ap.parse_args()
+    if args.classify:
+        classify(args.classify)
+        return
+    if args.lp4_faces and args.statistic != "single":
+        ap.error("--lp4-faces needs --statistic single")
     t0 = time.perf_counter()
-    x, r = fit(args.statistic, args.fit, args.seed, args.maxiter, hand=args.hand)
+    x, r = fit(
+        args.statistic, args.fit, args.seed, args.maxiter, hand=args.hand, faces=args.lp4_faces
+    )
     report(x, r, args.statistic, args.fit)
     print(f"  ({time.perf_counter() - t0:.0f} s)")
 

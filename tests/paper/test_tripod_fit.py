@@ -81,3 +81,33 @@ def test_fit_on_lp10_lp20_and_its_held_out_lp4_cells():
     middle_o = [F.KEYS.index((2, 2, j)) for j in (1, 2)]
     v = F.cells(SPLIT_BEST, "single", ref="nonlinear")[middle_o]
     assert v[0] == pytest.approx(v[1], rel=1e-6)
+
+
+def test_lp4_vertex_has_an_o_at_zero_or_every_contact_on_a_face():
+    """The calculation behind the 3.41 bound: LP-4's cone is |l_t| + |l_o| <= mu l_n; with
+    the three l_t fixed and nonzero, its vertex (<= 6 of 12 edge weights nonzero) either
+    sets some l_o to exactly 0 (type ii: that o cell is 100 %) or puts every contact on a
+    face of its square with no slack (type iii). Checked on a seeded sample of the family."""
+    rng = np.random.default_rng(11)
+    kinds = set()
+    for _ in range(40):
+        x = (rng.uniform(1, 359), rng.uniform(1, 359), rng.uniform(-1.3, 1.3), rng.uniform(-3, 3))
+        th, w = F.single_load(x)
+        pb = F.problem(th)
+        sol = gf.solve(pb, w, method="linear", segments=4)
+        if sol.status != "optimal":
+            continue
+        lam = np.asarray(sol.forces)
+        scale = np.abs(lam).max()
+        assert np.abs(lam[:, 1]).min() > 1e-6 * scale  # every l_t nonzero
+        zero_o = np.abs(lam[:, 2]) < 1e-7 * scale
+        slack = F.MU * lam[:, 0] - np.abs(lam[:, 1]) - np.abs(lam[:, 2])
+        if zero_o.any():
+            kinds.add("ii")
+            ref = np.asarray(gf.solve(pb, w, method="nonlinear").forces)
+            i = int(np.argmax(zero_o))
+            assert 100 * abs(lam[i, 2] - ref[i, 2]) / abs(ref[i, 2]) == pytest.approx(100.0)
+        else:
+            kinds.add("iii")
+            assert np.abs(slack).max() < 1e-7 * scale
+    assert kinds == {"ii", "iii"}  # the sample meets both types
