@@ -21,7 +21,13 @@ Statistics (``--statistic``):
   9.81 N along +z, the axis); free: the three angles and the magnitude (4 parameters).
 
 Fitted cells (``--fit``): ``all`` (the 18 n and o cells: an existence search, nothing held
-out) or ``lp1020`` (the 12 LP-10 and LP-20 cells fitted, the 6 LP-4 cells held out).
+out), ``lp1020`` (the 12 LP-10 and LP-20 cells fitted, the 6 LP-4 cells held out) or
+``all-but-middle-o4`` (17 fitted, the middle's o under LP-4 held out).
+
+LP-4's vertex at one load either sets some contact's l_o to exactly 0 (its o cell is then
+100 %, so the worst cell is at least 340.6 / 100 = 3.41 off) or puts all three contacts on
+their square's faces (docs/fidelity.md, "The fit at the paper's mu = 2"): ``--lp4-faces``
+searches only the second kind, ``--classify N`` counts both on N random loads.
 Score: the largest |log2(ours / paper)| over the fitted cells (1 = the issue's factor 2).
 Search: scipy's differential evolution (seeded, deterministic), then the residual per cell.
 
