@@ -234,6 +234,30 @@ def classify(n: int, seed: int = 5) -> None:
         print(f"  type ({kind}): {count[kind]} loads, best worst cell a factor {best[kind]:.2f}")
 
 
+def hand_limits(n: int = 6) -> None:
+    """Where the hand's torque limits change LP-4's answer (then its vertex has more
+    nonzero weights than the bare model's and the type (ii)/(iii) count does not hold):
+    ``paper_grasp("tripod", geometry="paper")`` against the same grasp without the hand,
+    over the sweep of ``n`` magnitudes 0..50 N along the 18 directions."""
+    from graspforce.scenarios import loads, paper_grasp
+
+    sc = paper_grasp("tripod", geometry="paper")
+    bare = gf.ForceProblem(sc.grasp)
+    changed = np.zeros(n, int)
+    solved = np.zeros(n, int)
+    for i, w in enumerate(loads("tripod", n, gravity=sc.gravity)):
+        a = gf.solve(sc.problem, w, method="linear", segments=4)
+        b = gf.solve(bare, w, method="linear", segments=4)
+        if a.status != "optimal" or b.status != "optimal":
+            continue
+        solved[i % n] += 1
+        changed[i % n] += np.abs(np.asarray(a.forces) - np.asarray(b.forces)).max() > 1e-6
+    mags = np.linspace(0, 50, n)
+    print("applied force [N], loads whose LP-4 answer the torque limits change / solved:")
+    for m, c, t in zip(mags, changed, solved):
+        print(f"  {m:5.1f}: {c} / {t}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--statistic", choices=("single", "mean", "median"), default="single")
@@ -245,7 +269,11 @@ def main() -> None:
         "--lp4-faces", action="store_true", help="single: only loads where LP-4 keeps o != 0"
     )
     ap.add_argument("--classify", type=int, metavar="N", help="N random loads by LP-4 type")
+    ap.add_argument("--hand-limits", action="store_true", help="where torque limits act")
     args = ap.parse_args()
+    if args.hand_limits:
+        hand_limits()
+        return
     if args.classify:
         classify(args.classify)
         return
