@@ -216,27 +216,27 @@ def report(x, r, statistic: str, which: str) -> None:
 
 def classify(n: int, seed: int = 5) -> None:
     """``n`` random single loads of the family (uniform spacings and load direction): how
-    many LP-4 vertices have some l_o = 0 (type ii) or none (iii), and the best factor of
+    many LP-4 vertices have some l_o = 0 (type A) or none (type B), and the best factor of
     each type."""
     rng = np.random.default_rng(seed)
-    best = {"ii": np.inf, "iii": np.inf}
-    count = {"ii": 0, "iii": 0}
+    best = {"A": np.inf, "B": np.inf}
+    count = {"A": 0, "B": 0}
     for _ in range(n):
         x = (rng.uniform(1, 359), rng.uniform(1, 359), np.arcsin(rng.uniform(-1, 1)),
              rng.uniform(-np.pi, np.pi))  # fmt: skip
         r = log2_residuals(x, "single")
         if (r >= BAD).any():
             continue
-        kind = "ii" if lp4_zero_o(x).any() else "iii"
+        kind = "A" if lp4_zero_o(x).any() else "B"
         count[kind] += 1
         best[kind] = min(best[kind], 2 ** float(np.abs(r).max()))
-    for kind in ("ii", "iii"):
-        print(f"  type ({kind}): {count[kind]} loads, best worst cell a factor {best[kind]:.2f}")
+    for kind in ("A", "B"):
+        print(f"  type {kind}: {count[kind]} loads, best worst cell a factor {best[kind]:.2f}")
 
 
 def hand_limits(n: int = 6) -> None:
     """Where the hand's torque limits change LP-4's answer (then its vertex has more
-    nonzero weights than the bare model's and the type (ii)/(iii) count does not hold):
+    nonzero weights than the bare model's and the type A / B count does not hold):
     ``paper_grasp("tripod", geometry="paper")`` against the same grasp without the hand,
     over the sweep of ``n`` magnitudes 0..50 N along the 18 directions."""
     from graspforce.scenarios import loads, paper_grasp

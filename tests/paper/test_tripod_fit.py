@@ -86,8 +86,8 @@ def test_fit_on_lp10_lp20_and_its_held_out_lp4_cells():
 def test_lp4_vertex_has_an_o_at_zero_or_every_contact_on_a_face():
     """The calculation behind the 3.41 bound: LP-4's cone is |l_t| + |l_o| <= mu l_n; with
     the three l_t fixed and nonzero, its vertex (<= 6 of 12 edge weights nonzero) either
-    sets some l_o to exactly 0 (type ii: that o cell is 100 %) or puts every contact on a
-    face of its square with no slack (type iii). Checked on a seeded sample of the family."""
+    sets some l_o to exactly 0 (type A: that o cell is 100 %) or puts every contact on a
+    face of its square with no slack (type B). Checked on a seeded sample of the family."""
     rng = np.random.default_rng(11)
     kinds = set()
     for _ in range(40):
@@ -103,11 +103,11 @@ def test_lp4_vertex_has_an_o_at_zero_or_every_contact_on_a_face():
         zero_o = np.abs(lam[:, 2]) < 1e-7 * scale
         slack = F.MU * lam[:, 0] - np.abs(lam[:, 1]) - np.abs(lam[:, 2])
         if zero_o.any():
-            kinds.add("ii")
+            kinds.add("A")
             ref = np.asarray(gf.solve(pb, w, method="nonlinear").forces)
             i = int(np.argmax(zero_o))
             assert 100 * abs(lam[i, 2] - ref[i, 2]) / abs(ref[i, 2]) == pytest.approx(100.0)
         else:
-            kinds.add("iii")
+            kinds.add("B")
             assert np.abs(slack).max() < 1e-7 * scale
-    assert kinds == {"ii", "iii"}  # the sample meets both types
+    assert kinds == {"A", "B"}  # the sample meets both types
