@@ -193,12 +193,14 @@ def test_edge_of_capacity_property(seed, side, exponent):
     _edge_property(seed, side, exponent)
 
 
-@pytest.mark.xfail(strict=True, reason="known: nonlinear ends 2.1e-6 above the optimum here")
 def test_nonlinear_just_inside_the_capacity_of_seed_6738():
     """Found by hypothesis 6.100 (.ci/oldest): at 1 - 1e-6 of seed 6738's capacity the
-    nonlinear method's polish stops 2.1e-6 (relative) above socp's optimum after 573 NLP
-    iterations; its certificate (gap 2.2e-6 > 1e-6) refuses it, so it says numerical_error,
-    never a wrong optimal.  The property wants a certified optimum: open."""
+    polish's Newton stalled at KKT residual 8.6e-10 (accepted: < 1e-9) 2.1e-6 (relative)
+    above socp's optimum, and the certificate (gap 2.2e-6) refused it: numerical_error.  Its
+    KKT matrix has condition ~5e14 (multipliers ~5e4 beside O(1) rows), LU's step was
+    refused by a residual test relative to the right-hand side alone and the min-norm lstsq
+    step cut the one direction that mattered; LU on the equilibrated matrix (nonlinear.py,
+    _kkt_step) converges to the optimum and the certificate holds."""
     _edge_property(6738, -1.0, 6, methods=("nonlinear",))
 
 

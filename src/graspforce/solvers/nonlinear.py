@@ -123,21 +123,63 @@ def _option_float(name: str, value: object, low: float, high: float) -> float:
     return x
 
 
+def _lu_step(K: np.ndarray, rhs: np.ndarray, backward: bool = False) -> np.ndarray | None:
+    """K^-1 rhs by LU when K is safely nonsingular for this right-hand side, else None.
+
+    Safe: the step below 1e8 |rhs| (max norms) and the residual below 1e-12 |rhs|, or with
+    ``backward`` below 1e-12 (|rhs| + |step|), LU's backward error, which is the meaningful
+    test only for a K whose entries are O(1) (an equilibrated one, see :func:`_kkt_step`).
+    """
+    try:
+        step = np.linalg.solve(K, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(step)):
+        return None
+    scale = max(float(np.abs(rhs).max(initial=0.0)), 1e-300)
+    size = float(np.abs(step).max(initial=0.0))
+    if size > 1e8 * scale:
+        return None
+    bound = 1e-12 * (scale + size) if backward else 1e-12 * scale
+    if float(np.abs(K @ step - rhs).max(initial=0.0)) > bound:
+        return None
+    return step
+
+
+def _equilibration(K: np.ndarray, passes: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column scalings r, c with every row and column of diag(r) K diag(c) of max
+    norm ~1 (Ruiz's iteration: each pass divides by the square roots of the max norms)."""
+    r, c = np.ones(K.shape[0]), np.ones(K.shape[1])
+    for _ in range(passes):
+        A = np.abs(K) * r[:, None] * c[None, :]
+        row, col = A.max(axis=1), A.max(axis=0)
+        r /= np.sqrt(np.where(row > 0.0, row, 1.0))
+        c /= np.sqrt(np.where(col > 0.0, col, 1.0))
+    return r, c
+
+
 def _kkt_step(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Newton step K^-1 rhs by LU when K is safely nonsingular, else the min-norm lstsq step.
 
     LU is ~50x cheaper than the SVD behind lstsq at these sizes; it is kept only when its
     residual is tiny (a singular or near-singular K, degenerate active sets, falls back).
+    Before that fallback, LU on the equilibrated system diag(r) K diag(c) is tried, judged
+    by its backward error (and the same step bound): just inside a grasp's capacity the
+    multipliers are ~1e4-1e5 (scaled units) beside O(1) constraint rows, K's condition
+    number ~5e14 (measured, seed 6738 of tests/solvers/test_numerical_edges.py) but ~3e8
+    equilibrated; LU's step there failed the residual test relative to the right-hand side
+    alone, and the min-norm lstsq step, its singular values cut off at 5e-15 relative, drops
+    exactly the direction the last residual lies in: Newton stalled at residual 8.6e-10
+    (accepted, < 1e-9) with the optimum 2.1e-6 (relative) away.  A truly singular K fails
+    the step bound equilibrated too.
     """
-    try:
-        step = np.linalg.solve(K, rhs)
-    except np.linalg.LinAlgError:
-        step = None
-    if step is not None and np.all(np.isfinite(step)):
-        scale = float(np.abs(rhs).max(initial=0.0))
-        if float(np.abs(K @ step - rhs).max(initial=0.0)) <= 1e-12 * max(scale, 1e-300):
-            if float(np.abs(step).max(initial=0.0)) <= 1e8 * max(scale, 1e-300):
-                return step
+    step = _lu_step(K, rhs)
+    if step is not None:
+        return step
+    r, c = _equilibration(K)
+    scaled = _lu_step(r[:, None] * K * c[None, :], r * rhs, backward=True)
+    if scaled is not None:
+        return c * scaled
     return np.linalg.lstsq(K, rhs, rcond=None)[0]
 
 
