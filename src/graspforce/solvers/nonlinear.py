@@ -123,12 +123,15 @@ def _option_float(name: str, value: object, low: float, high: float) -> float:
     return x
 
 
-def _lu_step(K: np.ndarray, rhs: np.ndarray, backward: bool = False) -> np.ndarray | None:
+def _lu_step(K: np.ndarray, rhs: np.ndarray, equilibrated: bool = False) -> np.ndarray | None:
     """K^-1 rhs by LU when K is safely nonsingular for this right-hand side, else None.
 
-    Safe: the step below 1e8 |rhs| (max norms) and the residual below 1e-12 |rhs|, or with
-    ``backward`` below 1e-12 (|rhs| + |step|), LU's backward error, which is the meaningful
-    test only for a K whose entries are O(1) (an equilibrated one, see :func:`_kkt_step`).
+    Safe: the step below 1e8 |rhs| (max norms) and the residual below 1e-12 |rhs|.  For an
+    ``equilibrated`` K (entries O(1), see :func:`_kkt_step`) the tests are the meaningful
+    ones there: the step below 1e12 |rhs| (|K^-1| ~ cond(K) <= 1e12 along rhs, so LU's step
+    is right to ~1e-4 relative: a Newton step, judged by its line search) and the residual
+    below 1e-12 (|rhs| + |step|), LU's backward error; a numerically singular K gives
+    steps ~1e16 |rhs| and fails.
     """
     try:
         step = np.linalg.solve(K, rhs)
@@ -138,9 +141,9 @@ def _lu_step(K: np.ndarray, rhs: np.ndarray, backward: bool = False) -> np.ndarr
         return None
     scale = max(float(np.abs(rhs).max(initial=0.0)), 1e-300)
     size = float(np.abs(step).max(initial=0.0))
-    if size > 1e8 * scale:
+    if size > (1e12 if equilibrated else 1e8) * scale:
         return None
-    bound = 1e-12 * (scale + size) if backward else 1e-12 * scale
+    bound = 1e-12 * (scale + size) if equilibrated else 1e-12 * scale
     if float(np.abs(K @ step - rhs).max(initial=0.0)) > bound:
         return None
     return step
@@ -170,14 +173,15 @@ def _kkt_step(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     equilibrated; LU's step there failed the residual test relative to the right-hand side
     alone, and the min-norm lstsq step, its singular values cut off at 5e-15 relative, drops
     exactly the direction the last residual lies in: Newton stalled at residual 8.6e-10
-    (accepted, < 1e-9) with the optimum 2.1e-6 (relative) away.  A truly singular K fails
-    the step bound equilibrated too.
+    (accepted, < 1e-9) with the optimum 2.1e-6 (relative) away.  (Seed 50814 at 1 - 1e-6:
+    9 active constraints in 9 unknowns, cond 5e15, 4e9 equilibrated, an LU step 1.2e8 x
+    the residual: 4.5e-6 above the optimum before.)
     """
     step = _lu_step(K, rhs)
     if step is not None:
         return step
     r, c = _equilibration(K)
-    scaled = _lu_step(r[:, None] * K * c[None, :], r * rhs, backward=True)
+    scaled = _lu_step(r[:, None] * K * c[None, :], r * rhs, equilibrated=True)
     if scaled is not None:
         return c * scaled
     return np.linalg.lstsq(K, rhs, rcond=None)[0]
