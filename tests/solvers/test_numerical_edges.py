@@ -193,15 +193,30 @@ def test_edge_of_capacity_property(seed, side, exponent):
     _edge_property(seed, side, exponent)
 
 
-def test_nonlinear_just_inside_the_capacity_of_seed_6738():
-    """Found by hypothesis 6.100 (.ci/oldest): at 1 - 1e-6 of seed 6738's capacity the
-    polish's Newton stalled at KKT residual 8.6e-10 (accepted: < 1e-9) 2.1e-6 (relative)
-    above socp's optimum, and the certificate (gap 2.2e-6) refused it: numerical_error.  Its
-    KKT matrix has condition ~5e14 (multipliers ~5e4 beside O(1) rows), LU's step was
-    refused by a residual test relative to the right-hand side alone and the min-norm lstsq
-    step cut the one direction that mattered; LU on the equilibrated matrix (nonlinear.py,
-    _kkt_step) converges to the optimum and the certificate holds."""
-    _edge_property(6738, -1.0, 6, methods=("nonlinear",))
+@pytest.mark.parametrize("seed", [6738, 50814, 36383])
+def test_nonlinear_just_inside_the_capacity(seed):
+    """At 1 - 1e-6 of the capacity, three ways the nonlinear method said numerical_error.
+
+    6738 (found by hypothesis 6.100, .ci/oldest): no interior-point run settled it and the
+    SLSQP path's polish stalled at KKT residual 8.6e-10 (accepted: < 1e-9) 2.1e-6 (relative)
+    above socp's optimum, so the certificate (gap 2.2e-6) refused it.  Its KKT matrix has
+    condition ~5e14 (multipliers ~5e4 beside O(1) rows): LU's step was refused by a residual
+    test relative to the right-hand side alone, and the min-norm lstsq step cut the one
+    direction that mattered.  50814 (200 more seeds): the same at 4.5e-6, 9 active
+    constraints in 9 unknowns.  Both fixed by LU on the equilibrated matrix (nonlinear.py,
+    _kkt_step).  36383: phase 2 at eps = 1e-7 s ended in a failed line search beside the
+    optimum, and only converged runs were polished; now any phase-2 point is."""
+    _edge_property(seed, -1.0, 6, methods=("nonlinear",))
+
+
+@pytest.mark.xfail(strict=True, reason="Certificate.from_primal: no reading fits (socp's too)")
+def test_nonlinear_just_inside_the_capacity_of_seed_12204():
+    """Found in 200 more seeds: nonlinear's answer is socp's to 2.6e-10 (objective 1e-12),
+    but Certificate.from_primal's multiplier recovery (core/_multipliers.py) fits no reading
+    of its active set (dual residual 2.3, relative) -- nor of socp's own lambda: contact 0
+    carries 3e-6 N, on its cone's boundary next to the apex, with a torque row active.  The
+    certificate's recovery, not the solver: open."""
+    _edge_property(12204, -1.0, 6, methods=("nonlinear",))
 
 
 # -------------------------------------------------------------------- item 6: barrier

@@ -105,6 +105,8 @@ class IPMResult:
     converged: bool
     message: str
     t: float = float("nan")
+    #: phase 2 ran: ``gamma`` is strictly feasible for the smoothed constraints
+    phase2: bool = False
     #: None: the compiled loop ran; else why it ran interpreted (compiling in the background)
     kernel: str | None = None
 
@@ -261,10 +263,10 @@ def interior_point(
             start, t_end, z, it1, bad = _phase1(nlp, x0, q, lb, eps, tol, max_iter, loop)
             iters += it1
             if start is None:
-                return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end, note)
+                return IPMResult(gamma, np.zeros(k), z, iters, False, bad, t_end, False, note)
         gamma = start
     gamma, _, z, it2, msg = _newton_loop(
         nlp, gamma, None, np.full(k, 1.0), x0, q, lb, eps, tol, max_iter, loop
     )
     hv = nlp.h(gamma, x0, lb, eps)[0]
-    return IPMResult(gamma, hv, z, iters + it2, msg == "converged", msg, t_end, note)
+    return IPMResult(gamma, hv, z, iters + it2, msg == "converged", msg, t_end, True, note)

@@ -499,7 +499,10 @@ class NonlinearSolver(MethodSolver):
                 nlp_iterations=total,
                 restarts=attempt,
             )
-            if res.converged:
+            # phase 2 ran (a strictly feasible point): polish its last iterate, converged or
+            # not (seed 36383 at 1 - 1e-6 of its capacity: phase 2 at eps = 1e-7 s ended in a
+            # failed line search beside the optimum; the check alone certifies the polish)
+            if res.converged or res.phase2:
                 # multiplier above its constraint value: the constraint is active
                 gm = self._polish(res.gamma, x0, q, lb, 10.0 * eps, res.z > res.s)
                 if gm is None:
@@ -507,8 +510,10 @@ class NonlinearSolver(MethodSolver):
                 lam = s * (lam0 + self._N @ gm)
                 if not np.all(np.isfinite(lam)):
                     return None
-                info["polished"] = True
                 cert = Certificate.from_primal(p, g, lam)
+                if not cert.holds:
+                    continue  # the next smoothing, then the SLSQP path, may still certify it
+                info["polished"] = True
                 return lam, "optimal", total, info, cert
             # phase 1 converged with least uniform violation t* of the eps-smoothed
             # constraints; the exact cone margin exceeds the smoothed one by at most eps
