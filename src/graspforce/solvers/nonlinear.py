@@ -13,15 +13,16 @@ Size limit: the null-space basis is dense, m (m - 6) numbers, so problems with m
 solved by a general NLP method from gamma = 0 as in the paper, equilibrium holding by
 construction.  ``algorithm="interior-point"`` (the default): the primal-dual interior-point
 method of solvers/_ipm.py (exact second derivatives, two phases from gamma = 0; fmincon's
-default algorithm is of this family), run at smoothing eps = 1e-3 s, then 1e-4 s and 1e-5 s
-while the polish below cannot certify its answer; each run's active set (multiplier above
-constraint value) seeds the polish.  Its phase 1 also decides infeasibility: a converged
-phase 1 whose least violation t* of the eps-smoothed constraints exceeds eps + 1e-7 proves
-the exact problem infeasible (the smoothing moves a cone margin by at most eps).  When no run
-settles it, or with ``algorithm="slsqp"`` or ``polish=False``, SciPy's SLSQP (the stand-in
-for MATLAB's fmincon, analytic gradients) solves it as described below; that path is the
-one the rest of this docstring describes, and the one whose ``max_iter``/``ftol``/
-``restarts`` options apply.
+default algorithm is of this family), run at smoothing eps = 1e-3 s, then 1e-4 s, 1e-5 s and
+1e-7 s while the polish below cannot certify its answer; each run's last phase-2 iterate
+(converged or not) and its active set (multiplier above constraint value) seed the polish,
+and the polished point is kept only when its certificate holds.  Its phase 1 also decides
+infeasibility: a converged phase 1 whose least violation t* of the eps-smoothed constraints
+exceeds eps + 1e-7 proves the exact problem infeasible (the smoothing moves a cone margin
+by at most eps).  When no run settles it, or with ``algorithm="slsqp"`` or
+``polish=False``, SciPy's SLSQP (the stand-in for MATLAB's fmincon, analytic gradients)
+solves it as described below; that path is the one the rest of this docstring describes,
+and the one whose ``max_iter``/``ftol``/``restarts`` options apply.
 
 Friction constraint (the choice, and why).  In scaled coordinates x_i = D_i lambda_i, with
 D_i = diag(mu, 1, 1) (HF) or diag(1, 1/mu, 1/mu, 1/mu_t) (SF), every exact cone is the unit
@@ -480,7 +481,8 @@ class NonlinearSolver(MethodSolver):
         """The first attempt: the interior-point NLP (solvers/_ipm.py), polish, certificate.
 
         One run per smoothing of ``_IPM_EPS``, each from gamma = 0.  Returns the result when
-        the polish certifies the optimum, or "infeasible" when a run's phase 1 converges with
+        the polish of a run's phase-2 point certifies the optimum and its certificate
+        (Certificate.from_primal) holds, or "infeasible" when a run's phase 1 converges with
         least violation t* > eps + 1e-7 (+ tolerance); None when no run settles it (the
         caller then runs the SLSQP path, see the module docstring).
         """
