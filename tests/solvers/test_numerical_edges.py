@@ -209,14 +209,20 @@ def test_nonlinear_just_inside_the_capacity(seed):
     _edge_property(seed, -1.0, 6, methods=("nonlinear",))
 
 
-@pytest.mark.xfail(strict=True, reason="Certificate.from_primal: no reading fits (socp's too)")
-def test_nonlinear_just_inside_the_capacity_of_seed_12204():
-    """Found in 200 more seeds: nonlinear's answer is socp's to 2.6e-10 (objective 1e-12),
-    but Certificate.from_primal's multiplier recovery (core/_multipliers.py) fits no reading
-    of its active set (dual residual 2.3, relative) -- nor of socp's own lambda: contact 0
-    carries 3e-6 N, on its cone's boundary next to the apex, with a torque row active.  The
-    certificate's recovery, not the solver: open."""
-    _edge_property(12204, -1.0, 6, methods=("nonlinear",))
+@pytest.mark.parametrize("seed", [12204, 40512, 97631])
+def test_from_primal_certifies_just_inside_the_capacity(seed):
+    """Found in 400 more seeds: at 1 - 1e-6 of the capacity nonlinear's answer is socp's
+    (to 3e-10 .. 5e-10), but Certificate.from_primal fitted no reading of its active set
+    (dual residuals 2.3, 630, 4.0 relative), nor of socp's own lambda: the set tolerance
+    1e-6 s read a contact carrying 3e-6 N as released (12204), a cone margin (40512) and a
+    normal force 1.5e-5 N below f_max (97631) as active.  The narrower band from_primal now
+    tries after the usual readings certifies both answers."""
+    p, d, t = _capacity(seed)
+    g = (1 - 1e-6) * t * d
+    socp = gf.solve(p, g, method="socp")
+    assert_certified(socp)
+    assert gf.Certificate.from_primal(p, g, socp.lam).holds
+    _edge_property(seed, -1.0, 6, methods=("nonlinear",))
 
 
 # -------------------------------------------------------------------- item 6: barrier

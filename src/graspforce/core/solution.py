@@ -110,6 +110,8 @@ TOLERANCES = {
 #: from_primal stops after its first reading of the active set when that misses the
 #: tolerances by more than this factor (see from_primal)
 _HOPELESS = 1e3
+#: from_primal's second activity band, relative to the set tolerance (see from_primal)
+_TIGHT_BAND = 1e-2
 
 
 @dataclass(frozen=True)
@@ -227,26 +229,37 @@ class Certificate:
         returned, else the one nearest to holding (at once when the first reading misses the
         tolerances by more than a factor 1000: over 2800 answers of socp on the paper and
         random grasps, the one answer a later reading certified missed them by 4x on the
-        first).  Each is judged by :meth:`from_multipliers` like any other: a wrong set or
-        sign shows as a residual.
+        first).  When none holds, the readings start again from a band 100 times narrower
+        (``set`` x 1e-2): just inside a grasp's capacity the forces sit ~1e-6 s from faces
+        that are not active (a contact carrying 3e-6 N read as released, a cone margin or a
+        normal force 1e-6 s from its limit read as active; tests/solvers/
+        test_numerical_edges.py, seeds 12204, 40512, 97631 at 1 - 1e-6), and no reading of
+        the usual band fits, not even for socp's answer, which its own duals certify.  Each
+        is judged by :meth:`from_multipliers` like any other: a wrong set or sign shows as
+        a residual.
         """
         tol = {**TOLERANCES, **(tolerances or {})}
         g, lam = _checked(problem, wrench, forces, objective)
         s = tolerance_scale(problem, g, lam)
         _, grad = _objective(problem, lam, objective)
         best, worst = None, np.inf
-        for reading, mult in recover(problem, lam, grad, s, tol["set"]):
-            if reading > 0 and worst > _HOPELESS:
-                break  # far from holding on the first reading: the others will not
-            cert = cls.from_multipliers(
-                problem, g, lam, objective=objective, tolerances=tolerances, **mult
-            )
-            if cert.holds:
-                return cert
-            ratio = max(cert.primal_residual / tol["primal"], cert.dual_residual / tol["dual"],
-                        cert.duality_gap / tol["gap"])  # fmt: skip
-            if best is None or ratio < worst:
-                best, worst = cert, ratio
+        for band in (tol["set"], tol["set"] * _TIGHT_BAND):
+            first = np.inf  # how far this band's first reading misses
+            for reading, mult in recover(problem, lam, grad, s, band):
+                if reading > 0 and first > _HOPELESS:
+                    break  # far from holding on the first reading: the others will not
+                cert = cls.from_multipliers(
+                    problem, g, lam, objective=objective, tolerances=tolerances, **mult
+                )
+                if cert.holds:
+                    return cert
+                ratio = max(cert.primal_residual / tol["primal"],
+                            cert.dual_residual / tol["dual"],
+                            cert.duality_gap / tol["gap"])  # fmt: skip
+                if reading == 0:
+                    first = ratio
+                if best is None or ratio < worst:
+                    best, worst = cert, ratio
         return best
 
     @classmethod
