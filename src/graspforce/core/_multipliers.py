@@ -43,7 +43,7 @@ candidate (a wrong set or sign shows as a residual).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -182,11 +182,16 @@ def _equilibrium_basis(p: ForceProblem) -> tuple[np.ndarray, np.ndarray]:
     return U[:, r] / sv[r], Wt[r].T
 
 
-def _system(p: ForceProblem, lam, grad, s, t, tangent_weight, V):
+def _states(p: ForceProblem, lam, s, t):
+    """The active set read with threshold t: (apex, boundary, sign, joints, jsign)."""
+    return (*_contact_states(p, lam, t * s), *_binding_joints(p, lam, s, t))
+
+
+def _system(p: ForceProblem, lam, grad, states, tangent_weight, V):
     """The weighted, projected least-squares system (M, b) in (eta, nu of the binding
-    joints), and what is needed to unpack its solution (module docstring)."""
-    apex, boundary, sign = _contact_states(p, lam, t * s)
-    joints, jsign = _binding_joints(p, lam, s, t)
+    joints) for the active set ``states`` (:func:`_states`), and ``states`` to unpack its
+    solution with (module docstring)."""
+    apex, boundary, sign, joints, jsign = states
     ray, normal, owner = _directions(p, lam, boundary, sign)
     d = p.cone_scaling
     # an equality row's column enters with sign +1 and a free multiplier (_unpack splits it)
@@ -207,7 +212,7 @@ def _system(p: ForceProblem, lam, grad, s, t, tangent_weight, V):
     # a column the projections annihilate (a joint that only pushes along a free direction)
     # is zero, not rounding noise to be scaled up and fitted
     M[:, np.sqrt(np.einsum("ij,ij->j", M, M)) <= 1e-10 * before] = 0.0
-    return M, B[:, -1], (apex, boundary, sign, joints, jsign)
+    return M, B[:, -1], states
 
 
 def _unpack(p: ForceProblem, lam, grad, u, states, Y) -> dict[str, np.ndarray]:
@@ -230,7 +235,14 @@ def _unpack(p: ForceProblem, lam, grad, u, states, Y) -> dict[str, np.ndarray]:
 
 
 def recover(
-    problem: ForceProblem, lam: np.ndarray, grad: np.ndarray, s: float, t: float
+    problem: ForceProblem,
+    lam: np.ndarray,
+    grad: np.ndarray,
+    s: float,
+    t: float,
+    seen: set[bytes] | None = None,
+    thresholds: tuple[float, ...] = THRESHOLDS,
+    stop: Callable[[], bool] | None = None,
 ) -> Iterator[tuple[int, dict[str, np.ndarray]]]:
     """(reading, candidate multipliers): the index of the active-set reading, and
     from_multipliers' keyword arguments (y, nu_lower, nu_upper, nu_min, nu_max) for the
@@ -238,19 +250,25 @@ def recover(
     relative set tolerance t, best guess first (module docstring):
     activity thresholds t, 10 t, 100 t, 1000 t in turn and, for each, boundary rows weighted
     1 then OMEGA (repeated active sets skipped), each solved plainly and, when that gives a
-    negative joint multiplier, again with nu >= 0.  The caller keeps the first that holds."""
+    negative joint multiplier, again with nu >= 0.  The caller keeps the first that holds.
+    ``seen``: the active sets an earlier call read (updated), skipped here too;
+    ``thresholds``: other multiples of t to read with; ``stop``: asked before each new
+    reading is solved, True ends the readings (the caller's verdict on the earlier ones)."""
     p = problem
     Y, V = _equilibrium_basis(p)
     n_y = Y.shape[1]
-    seen: set[bytes] = set()
+    seen = set() if seen is None else seen
     reading = -1
-    for thr in THRESHOLDS:
+    for thr in thresholds:
+        states = _states(p, lam, s, thr * t)
         for weight in (1.0, OMEGA):
-            M, b, states = _system(p, lam, grad, s, thr * t, weight, V)
             key = b"".join(np.asarray(x).tobytes() for x in states) + bytes([weight > 1])
             if key in seen:  # a larger threshold read the same active set
                 continue
+            if stop is not None and stop():
+                return
             seen.add(key)
+            M, b, _ = _system(p, lam, grad, states, weight, V)
             reading += 1
             u = _solve(M, b)
             yield reading, _unpack(p, lam, grad, u, states, Y)

@@ -71,7 +71,7 @@ from ._kkt import (
     relative,
     tolerance_scale,
 )
-from ._multipliers import recover
+from ._multipliers import THRESHOLDS, recover
 from .checks import check_vector
 from .status import SOLUTION_STATUSES, Status
 
@@ -110,8 +110,8 @@ TOLERANCES = {
 #: from_primal stops after its first reading of the active set when that misses the
 #: tolerances by more than this factor (see from_primal)
 _HOPELESS = 1e3
-#: from_primal's second activity band, relative to the set tolerance (see from_primal)
-_TIGHT_BAND = 1e-2
+#: from_primal's narrower readings, multiples of the set tolerance (see from_primal)
+_NARROW = (1e-2, 1e-1)
 
 
 @dataclass(frozen=True)
@@ -229,13 +229,14 @@ class Certificate:
         returned, else the one nearest to holding (at once when the first reading misses the
         tolerances by more than a factor 1000: over 2800 answers of socp on the paper and
         random grasps, the one answer a later reading certified missed them by 4x on the
-        first).  When none holds, the readings start again from a band 100 times narrower
-        (``set`` x 1e-2): just inside a grasp's capacity the forces sit ~1e-6 s from faces
-        that are not active (a contact carrying 3e-6 N read as released, a cone margin or a
-        normal force 1e-6 s from its limit read as active; tests/solvers/
-        test_numerical_edges.py, seeds 12204, 40512, 97631 at 1 - 1e-6), and no reading of
-        the usual band fits, not even for socp's answer, which its own duals certify.  Each
-        is judged by :meth:`from_multipliers` like any other: a wrong set or sign shows as
+        first).  When none holds, the active set is read again with thresholds 1e-2 and
+        1e-1 of the set tolerance (a set already read is skipped, so an answer with no face
+        in between costs no more): just inside a grasp's capacity the forces sit ~1e-6 s
+        from faces that are not active (a contact carrying 3e-6 N read as released, a cone
+        margin or a normal force 1e-6 s from its limit read as active; seeds 12204, 40512,
+        97631 at 1 - 1e-6 in tests/solvers/test_numerical_edges.py), and no usual reading
+        fitted, not even for socp's answer, which its own duals certify.  Each is judged by
+        :meth:`from_multipliers` like any other: a wrong set or sign shows as
         a residual.
         """
         tol = {**TOLERANCES, **(tolerances or {})}
@@ -243,11 +244,15 @@ class Certificate:
         s = tolerance_scale(problem, g, lam)
         _, grad = _objective(problem, lam, objective)
         best, worst = None, np.inf
-        for band in (tol["set"], tol["set"] * _TIGHT_BAND):
-            first = np.inf  # how far this band's first reading misses
-            for reading, mult in recover(problem, lam, grad, s, band):
-                if reading > 0 and first > _HOPELESS:
-                    break  # far from holding on the first reading: the others will not
+        seen: set[bytes] = set()  # a set the narrow band reads again is not solved again
+        for thresholds in (THRESHOLDS, _NARROW):
+            near: list[float] = []  # how near this pass's readings came to holding
+
+            def hopeless(near: list[float] = near) -> bool:
+                return bool(near) and min(near) > _HOPELESS  # the others will not hold either
+
+            for _, mult in recover(problem, lam, grad, s, tol["set"], seen, thresholds,
+                                   hopeless):  # fmt: skip
                 cert = cls.from_multipliers(
                     problem, g, lam, objective=objective, tolerances=tolerances, **mult
                 )
@@ -256,8 +261,7 @@ class Certificate:
                 ratio = max(cert.primal_residual / tol["primal"],
                             cert.dual_residual / tol["dual"],
                             cert.duality_gap / tol["gap"])  # fmt: skip
-                if reading == 0:
-                    first = ratio
+                near.append(ratio)
                 if best is None or ratio < worst:
                     best, worst = cert, ratio
         return best
