@@ -193,9 +193,9 @@ def test_edge_of_capacity_property(seed, side, exponent):
     _edge_property(seed, side, exponent)
 
 
-@pytest.mark.parametrize("seed", [6738, 50814, 36383])
+@pytest.mark.parametrize("seed", [6738, 50814, 36383, 10134])
 def test_nonlinear_just_inside_the_capacity(seed):
-    """At 1 - 1e-6 of the capacity, three ways the nonlinear method said numerical_error.
+    """At 1 - 1e-6 of the capacity, four ways the nonlinear method said numerical_error.
 
     6738 (found by hypothesis 6.100, .ci/oldest): no interior-point run settled it and the
     SLSQP path's polish stalled at KKT residual 8.6e-10 (accepted: < 1e-9) 2.1e-6 (relative)
@@ -205,7 +205,10 @@ def test_nonlinear_just_inside_the_capacity(seed):
     direction that mattered.  50814 (200 more seeds): the same at 4.5e-6, 9 active
     constraints in 9 unknowns.  Both fixed by LU on the equilibrated matrix (nonlinear.py,
     _kkt_step).  36383: phase 2 at eps = 1e-7 s ended in a failed line search beside the
-    optimum, and only converged runs were polished; now any phase-2 point is."""
+    optimum, and only converged runs were polished; now any phase-2 point is.  10134 (with
+    one BLAS thread, as here): the polish had socp's active set, 6 constraints in 6
+    unknowns, but its KKT matrix had cond ~3e16 and Newton went nowhere; Newton on the
+    active constraints alone (a vertex: nonlinear.py, _vertex) reaches the optimum."""
     _edge_property(seed, -1.0, 6, methods=("nonlinear",))
 
 

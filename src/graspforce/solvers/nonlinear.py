@@ -760,6 +760,11 @@ class NonlinearSolver(MethodSolver):
         if isinstance(out, int):
             return out
         r, C, HL, y = out
+        if k == d:  # as many active constraints as unknowns: they alone fix gamma
+            out = self._vertex(kkt, gm, r, C, d)
+            if isinstance(out, int):
+                return out
+            gm, (r, C, HL, y) = out
         norm = float(np.linalg.norm(r))
         for _ in range(20):
             if float(np.abs(r).max(initial=0.0)) < 1e-13:
@@ -790,6 +795,38 @@ class NonlinearSolver(MethodSolver):
         if float(np.abs(r).max(initial=0.0)) > 1e-9:
             return None
         return gm, y
+
+    @staticmethod
+    def _vertex(kkt, gm: np.ndarray, r: np.ndarray, C: np.ndarray, d: int):
+        """Newton on the active constraints alone, c(gamma) = 0, when they are d in d
+        unknowns (a vertex), the multipliers re-estimated by least squares at each point.
+
+        Just inside a grasp's capacity the full KKT matrix of such a set is numerically
+        singular (cond ~3e16: multipliers ~1e5 beside a nearly dependent C; seed 10134 of
+        tests/solvers/test_numerical_edges.py at 1 - 1e-6) and its Newton steps go nowhere,
+        while C alone is far better conditioned.  Returns (gamma, kkt's tuple) at the best
+        point reached (the caller's Newton loop goes on from there), or an apex index.
+        """
+        out = None
+        for _ in range(20):
+            cval = r[d:]
+            size = float(np.abs(cval).max(initial=0.0))
+            if size < 1e-14:
+                break
+            step = _kkt_step(C, -cval)
+            t, norm = 1.0, float(np.linalg.norm(cval))
+            while t > 0.05:
+                trial = kkt(gm + t * step, None, True)
+                if isinstance(trial, int):
+                    return trial
+                if np.linalg.norm(trial[0][d:]) < (1.0 - 1e-4 * t) * norm:
+                    break
+                t *= 0.5
+            else:
+                break
+            gm, out = gm + t * step, trial
+            r, C = trial[0], trial[1]
+        return gm, (out if out is not None else kkt(gm, None, True))
 
     def _certified(
         self,
