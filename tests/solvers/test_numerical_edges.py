@@ -193,13 +193,39 @@ def test_edge_of_capacity_property(seed, side, exponent):
     _edge_property(seed, side, exponent)
 
 
-@pytest.mark.xfail(strict=True, reason="known: nonlinear ends 2.1e-6 above the optimum here")
-def test_nonlinear_just_inside_the_capacity_of_seed_6738():
-    """Found by hypothesis 6.100 (.ci/oldest): at 1 - 1e-6 of seed 6738's capacity the
-    nonlinear method's polish stops 2.1e-6 (relative) above socp's optimum after 573 NLP
-    iterations; its certificate (gap 2.2e-6 > 1e-6) refuses it, so it says numerical_error,
-    never a wrong optimal.  The property wants a certified optimum: open."""
-    _edge_property(6738, -1.0, 6, methods=("nonlinear",))
+@pytest.mark.parametrize("seed", [6738, 50814, 36383, 10134])
+def test_nonlinear_just_inside_the_capacity(seed):
+    """At 1 - 1e-6 of the capacity, four ways the nonlinear method said numerical_error.
+
+    6738 (found by hypothesis 6.100, .ci/oldest): no interior-point run settled it and the
+    SLSQP path's polish stalled at KKT residual 8.6e-10 (accepted: < 1e-9) 2.1e-6 (relative)
+    above socp's optimum, so the certificate (gap 2.2e-6) refused it.  Its KKT matrix has
+    condition ~5e14 (multipliers ~5e4 beside O(1) rows): LU's step was refused by a residual
+    test relative to the right-hand side alone, and the min-norm lstsq step cut the one
+    direction that mattered.  50814 (200 more seeds): the same at 4.5e-6, 9 active
+    constraints in 9 unknowns.  Both fixed by LU on the equilibrated matrix (nonlinear.py,
+    _kkt_step).  36383: phase 2 at eps = 1e-7 s ended in a failed line search beside the
+    optimum, and only converged runs were polished; now any phase-2 point is.  10134 (with
+    one BLAS thread, as here): the polish had socp's active set, 6 constraints in 6
+    unknowns, but its KKT matrix had cond ~3e16 and Newton went nowhere; Newton on the
+    active constraints alone (a vertex: nonlinear.py, _vertex) reaches the optimum."""
+    _edge_property(seed, -1.0, 6, methods=("nonlinear",))
+
+
+@pytest.mark.parametrize("seed", [12204, 40512, 97631])
+def test_from_primal_certifies_just_inside_the_capacity(seed):
+    """Found in 400 more seeds: at 1 - 1e-6 of the capacity nonlinear's answer is socp's
+    (to 3e-10 .. 5e-10), but Certificate.from_primal fitted no reading of its active set
+    (dual residuals 2.3, 630, 4.0 relative), nor of socp's own lambda: the set tolerance
+    1e-6 s read a contact carrying 3e-6 N as released (12204), a cone margin (40512) and a
+    normal force 1.5e-5 N below f_max (97631) as active.  The narrower band from_primal now
+    tries after the usual readings certifies both answers."""
+    p, d, t = _capacity(seed)
+    g = (1 - 1e-6) * t * d
+    socp = gf.solve(p, g, method="socp")
+    assert_certified(socp)
+    assert gf.Certificate.from_primal(p, g, socp.lam).holds
+    _edge_property(seed, -1.0, 6, methods=("nonlinear",))
 
 
 # -------------------------------------------------------------------- item 6: barrier

@@ -13,15 +13,16 @@ Size limit: the null-space basis is dense, m (m - 6) numbers, so problems with m
 solved by a general NLP method from gamma = 0 as in the paper, equilibrium holding by
 construction.  ``algorithm="interior-point"`` (the default): the primal-dual interior-point
 method of solvers/_ipm.py (exact second derivatives, two phases from gamma = 0; fmincon's
-default algorithm is of this family), run at smoothing eps = 1e-3 s, then 1e-4 s and 1e-5 s
-while the polish below cannot certify its answer; each run's active set (multiplier above
-constraint value) seeds the polish.  Its phase 1 also decides infeasibility: a converged
-phase 1 whose least violation t* of the eps-smoothed constraints exceeds eps + 1e-7 proves
-the exact problem infeasible (the smoothing moves a cone margin by at most eps).  When no run
-settles it, or with ``algorithm="slsqp"`` or ``polish=False``, SciPy's SLSQP (the stand-in
-for MATLAB's fmincon, analytic gradients) solves it as described below; that path is the
-one the rest of this docstring describes, and the one whose ``max_iter``/``ftol``/
-``restarts`` options apply.
+default algorithm is of this family), run at smoothing eps = 1e-3 s, then 1e-4 s, 1e-5 s and
+1e-7 s while the polish below cannot certify its answer; each run's last phase-2 iterate
+(converged or not) and its active set (multiplier above constraint value) seed the polish,
+and the polished point is kept only when its certificate holds.  Its phase 1 also decides
+infeasibility: a converged phase 1 whose least violation t* of the eps-smoothed constraints
+exceeds eps + 1e-7 proves the exact problem infeasible (the smoothing moves a cone margin
+by at most eps).  When no run settles it, or with ``algorithm="slsqp"`` or
+``polish=False``, SciPy's SLSQP (the stand-in for MATLAB's fmincon, analytic gradients)
+solves it as described below; that path is the one the rest of this docstring describes,
+and the one whose ``max_iter``/``ftol``/``restarts`` options apply.
 
 Friction constraint (the choice, and why).  In scaled coordinates x_i = D_i lambda_i, with
 D_i = diag(mu, 1, 1) (HF) or diag(1, 1/mu, 1/mu, 1/mu_t) (SF), every exact cone is the unit
@@ -123,21 +124,67 @@ def _option_float(name: str, value: object, low: float, high: float) -> float:
     return x
 
 
+def _lu_step(K: np.ndarray, rhs: np.ndarray, equilibrated: bool = False) -> np.ndarray | None:
+    """K^-1 rhs by LU when K is safely nonsingular for this right-hand side, else None.
+
+    Safe: the step below 1e8 |rhs| (max norms) and the residual below 1e-12 |rhs|.  For an
+    ``equilibrated`` K (entries O(1), see :func:`_kkt_step`) the tests are the meaningful
+    ones there: the step below 1e12 |rhs| (|K^-1| ~ cond(K) <= 1e12 along rhs, so LU's step
+    is right to ~1e-4 relative: a Newton step, judged by its line search) and the residual
+    below 1e-12 (|rhs| + |step|), LU's backward error; a numerically singular K gives
+    steps ~1e16 |rhs| and fails.
+    """
+    try:
+        step = np.linalg.solve(K, rhs)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(step)):
+        return None
+    scale = max(float(np.abs(rhs).max(initial=0.0)), 1e-300)
+    size = float(np.abs(step).max(initial=0.0))
+    if size > (1e12 if equilibrated else 1e8) * scale:
+        return None
+    bound = 1e-12 * (scale + size) if equilibrated else 1e-12 * scale
+    if float(np.abs(K @ step - rhs).max(initial=0.0)) > bound:
+        return None
+    return step
+
+
+def _equilibration(K: np.ndarray, passes: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column scalings r, c with every row and column of diag(r) K diag(c) of max
+    norm ~1 (Ruiz's iteration: each pass divides by the square roots of the max norms)."""
+    r, c = np.ones(K.shape[0]), np.ones(K.shape[1])
+    for _ in range(passes):
+        A = np.abs(K) * r[:, None] * c[None, :]
+        row, col = A.max(axis=1), A.max(axis=0)
+        r /= np.sqrt(np.where(row > 0.0, row, 1.0))
+        c /= np.sqrt(np.where(col > 0.0, col, 1.0))
+    return r, c
+
+
 def _kkt_step(K: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Newton step K^-1 rhs by LU when K is safely nonsingular, else the min-norm lstsq step.
 
     LU is ~50x cheaper than the SVD behind lstsq at these sizes; it is kept only when its
     residual is tiny (a singular or near-singular K, degenerate active sets, falls back).
+    Before that fallback, LU on the equilibrated system diag(r) K diag(c) is tried, judged
+    by its backward error (and the same step bound): just inside a grasp's capacity the
+    multipliers are ~1e4-1e5 (scaled units) beside O(1) constraint rows, K's condition
+    number ~5e14 (measured, seed 6738 of tests/solvers/test_numerical_edges.py) but ~3e8
+    equilibrated; LU's step there failed the residual test relative to the right-hand side
+    alone, and the min-norm lstsq step, its singular values cut off at 5e-15 relative, drops
+    exactly the direction the last residual lies in: Newton stalled at residual 8.6e-10
+    (accepted, < 1e-9) with the optimum 2.1e-6 (relative) away.  (Seed 50814 at 1 - 1e-6:
+    9 active constraints in 9 unknowns, cond 5e15, 4e9 equilibrated, an LU step 1.2e8 x
+    the residual: 4.5e-6 above the optimum before.)
     """
-    try:
-        step = np.linalg.solve(K, rhs)
-    except np.linalg.LinAlgError:
-        step = None
-    if step is not None and np.all(np.isfinite(step)):
-        scale = float(np.abs(rhs).max(initial=0.0))
-        if float(np.abs(K @ step - rhs).max(initial=0.0)) <= 1e-12 * max(scale, 1e-300):
-            if float(np.abs(step).max(initial=0.0)) <= 1e8 * max(scale, 1e-300):
-                return step
+    step = _lu_step(K, rhs)
+    if step is not None:
+        return step
+    r, c = _equilibration(K)
+    scaled = _lu_step(r[:, None] * K * c[None, :], r * rhs, equilibrated=True)
+    if scaled is not None:
+        return c * scaled
     return np.linalg.lstsq(K, rhs, rcond=None)[0]
 
 
@@ -434,7 +481,8 @@ class NonlinearSolver(MethodSolver):
         """The first attempt: the interior-point NLP (solvers/_ipm.py), polish, certificate.
 
         One run per smoothing of ``_IPM_EPS``, each from gamma = 0.  Returns the result when
-        the polish certifies the optimum, or "infeasible" when a run's phase 1 converges with
+        the polish of a run's phase-2 point certifies the optimum and its certificate
+        (Certificate.from_primal) holds, or "infeasible" when a run's phase 1 converges with
         least violation t* > eps + 1e-7 (+ tolerance); None when no run settles it (the
         caller then runs the SLSQP path, see the module docstring).
         """
@@ -453,7 +501,10 @@ class NonlinearSolver(MethodSolver):
                 nlp_iterations=total,
                 restarts=attempt,
             )
-            if res.converged:
+            # phase 2 ran (a strictly feasible point): polish its last iterate, converged or
+            # not (seed 36383 at 1 - 1e-6 of its capacity: phase 2 at eps = 1e-7 s ended in a
+            # failed line search beside the optimum; the check alone certifies the polish)
+            if res.converged or res.phase2:
                 # multiplier above its constraint value: the constraint is active
                 gm = self._polish(res.gamma, x0, q, lb, 10.0 * eps, res.z > res.s)
                 if gm is None:
@@ -461,8 +512,10 @@ class NonlinearSolver(MethodSolver):
                 lam = s * (lam0 + self._N @ gm)
                 if not np.all(np.isfinite(lam)):
                     return None
-                info["polished"] = True
                 cert = Certificate.from_primal(p, g, lam)
+                if not cert.holds:
+                    continue  # the next smoothing, then the SLSQP path, may still certify it
+                info["polished"] = True
                 return lam, "optimal", total, info, cert
             # phase 1 converged with least uniform violation t* of the eps-smoothed
             # constraints; the exact cone margin exceeds the smoothed one by at most eps
@@ -707,6 +760,11 @@ class NonlinearSolver(MethodSolver):
         if isinstance(out, int):
             return out
         r, C, HL, y = out
+        if k == d:  # as many active constraints as unknowns: they alone fix gamma
+            out = self._vertex(kkt, gm, r, C, d)
+            if isinstance(out, int):
+                return out
+            gm, (r, C, HL, y) = out
         norm = float(np.linalg.norm(r))
         for _ in range(20):
             if float(np.abs(r).max(initial=0.0)) < 1e-13:
@@ -737,6 +795,38 @@ class NonlinearSolver(MethodSolver):
         if float(np.abs(r).max(initial=0.0)) > 1e-9:
             return None
         return gm, y
+
+    @staticmethod
+    def _vertex(kkt, gm: np.ndarray, r: np.ndarray, C: np.ndarray, d: int):
+        """Newton on the active constraints alone, c(gamma) = 0, when they are d in d
+        unknowns (a vertex), the multipliers re-estimated by least squares at each point.
+
+        Just inside a grasp's capacity the full KKT matrix of such a set is numerically
+        singular (cond ~3e16: multipliers ~1e5 beside a nearly dependent C; seed 10134 of
+        tests/solvers/test_numerical_edges.py at 1 - 1e-6) and its Newton steps go nowhere,
+        while C alone is far better conditioned.  Returns (gamma, kkt's tuple) at the best
+        point reached (the caller's Newton loop goes on from there), or an apex index.
+        """
+        out = None
+        for _ in range(20):
+            cval = r[d:]
+            size = float(np.abs(cval).max(initial=0.0))
+            if size < 1e-14:
+                break
+            step = _kkt_step(C, -cval)
+            t, norm = 1.0, float(np.linalg.norm(cval))
+            while t > 0.05:
+                trial = kkt(gm + t * step, None, True)
+                if isinstance(trial, int):
+                    return trial
+                if np.linalg.norm(trial[0][d:]) < (1.0 - 1e-4 * t) * norm:
+                    break
+                t *= 0.5
+            else:
+                break
+            gm, out = gm + t * step, trial
+            r, C = trial[0], trial[1]
+        return gm, (out if out is not None else kkt(gm, None, True))
 
     def _certified(
         self,
