@@ -308,3 +308,75 @@ def test_barrier_has_no_failures_on_the_random_families():
         sol = gf.solve(p, g, method="barrier")
         assert sol.found, (sol.status, sol.info.get("reason"))
     assert tried >= 100
+
+
+@pytest.mark.parametrize(("seed", "method"), [(79468, "socp"), (57171, "lmi")])
+def test_just_past_the_capacity_the_answer_is_a_ray_that_holds(seed, method):
+    """Found in 200 more seeds at 1 + 1e-6 of the capacity.  79468, socp: Clarabel's retry
+    said AlmostPrimalInfeasible with a ray whose margin b / s is 2e-13, a proof only to
+    the last bits (the independent check found a cone violation of 7e-18 against 2e-19):
+    such a ray is no longer accepted (core.tolerances.RAY_ROUNDING) and the Farkas ray LP's
+    holds.  57171, lmi: Clarabel's Rust code panicked in a retry ("Eigval error", a
+    BaseException that came out of gf.solve as a traceback): a numerical_error attempt now
+    (core.conic_form.solve_clarabel), and the next one decides."""
+    _edge_property(seed, 1.0, 6, methods=(method,))
+
+
+def test_a_clarabel_panic_is_a_numerical_error_not_a_traceback():
+    from graspforce.core.conic_form import map_status, solve_clarabel
+
+    class Panic(BaseException):  # what pyo3 raises for a Rust panic
+        pass
+
+    class Solver:
+        def __init__(self, exc):
+            self.exc = exc
+
+        def solve(self):
+            raise self.exc
+
+    res = solve_clarabel(Solver(Panic("Eigval error: Eigen(1)")))
+    assert map_status(res.status) == "numerical_error" and "Eigval error" in res.message
+    with pytest.raises(KeyboardInterrupt):  # a user's interrupt still interrupts
+        solve_clarabel(Solver(KeyboardInterrupt()))
+
+
+def test_a_ray_whose_margin_is_within_rounding_of_zero_proves_nothing():
+    """The same ray (y, nu): at a load well past the capacity it holds; at the load moved
+    along y until its margin b is 1e-14 of the load scale (z unchanged, so its cone check
+    is the same) it is refused: a proof within rounding of zero."""
+    p, d = capacity_case(1)
+    cap = gf.analysis.capacity(p, d)
+    g = 1.5 * cap.scale * d
+    sol = gf.solve(p, g)
+    c = sol.certificate
+    assert sol.status == "infeasible" and c.holds
+    size = np.abs(c.infeasibility_ray).max()  # the ray normalised: |y|_inf = 1
+    y = c.infeasibility_ray / size
+    parts = {
+        "nu_lower": c.torque_lower_multipliers / size,
+        "nu_upper": c.torque_upper_multipliers / size,
+        "nu_min": c.normal_lower_multipliers / size,
+        "nu_max": c.normal_upper_multipliers / size,
+    }
+    assert gf.Certificate.from_ray(p, g, y, **parts).holds
+    s = np.abs(g).max()
+    g_thin = g - (_ray_margin(p, g, c) / size - 1e-14 * s) * y / (y @ y)
+    assert 0.5e-14 * s < _ray_margin(p, g_thin, c) / size < 2e-14 * s
+    assert not gf.Certificate.from_ray(p, g_thin, y, **parts).holds
+
+
+def _ray_margin(p, g, cert) -> float:
+    """b = y^T g - (the limits' constant) of the ray in ``cert`` at load g."""
+    y = cert.infeasibility_ray
+    b = float(y @ g)
+    if p.max_normal is not None and cert.normal_upper_multipliers.size:
+        fin = np.isfinite(p.max_normal)
+        b -= cert.normal_upper_multipliers[fin] @ p.max_normal[fin]
+    if cert.normal_lower_multipliers.size:
+        b += cert.normal_lower_multipliers @ p.min_normal
+    if p.jacobian is not None:
+        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
+        b += -cert.torque_upper_multipliers[up] @ p.torque_upper[up]
+        b += cert.torque_lower_multipliers[lo] @ p.torque_lower[lo]
+    return b

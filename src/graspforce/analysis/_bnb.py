@@ -22,7 +22,7 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..core.conic_form import settings
+from ..core.conic_form import settings, solve_clarabel
 from .wrench_space import WrenchSpace
 
 __all__ = ["minimise_support"]
@@ -86,7 +86,7 @@ class _SimplexBound:
         dense = self._template
         dense[1 + self.n :, :6] = self._S @ U
         self.solver.update(A=dense.T[self.mask.T])
-        res = self.solver.solve()
+        res = solve_clarabel(self.solver)
         if str(res.status).split(".")[-1] not in ("Solved", "AlmostSolved"):
             return 0.0  # no certificate: the weakest possible bound keeps the interval honest
         # the smaller of the primal and dual values: within Clarabel's gap of a dual bound

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike
 from scipy import sparse
 
 from ..core.checks import check_vector, unit_vector
+from ..core.conic_form import solve_clarabel
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 from ..core.solution import Solution
@@ -232,7 +233,7 @@ class CapacitySolver:
             )
         self._A_data[self._t_slots] = self._Ur.T @ du
         self._solver.update(A=self._A_data)
-        res = self._solver.solve()
+        res = solve_clarabel(self._solver)
         elapsed = time.perf_counter() - start
         name = status_name(res.status)
         info: dict[str, Any] = {"solver_status": name}

@@ -23,7 +23,7 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..core.conic_form import ConicForm, map_status, settings
+from ..core.conic_form import ConicForm, map_status, settings, solve_clarabel
 from ..core.grasp import Grasp
 from ..core.problem import ForceProblem
 
@@ -57,7 +57,7 @@ def force_closure_margin(grasp: Grasp) -> float:
     q = np.zeros(m + 1)
     q[m] = -1.0  # maximise s
     P = sparse.csc_matrix((m + 1, m + 1))
-    result = clarabel.DefaultSolver(P, q, A, b, cones, settings()).solve()
+    result = solve_clarabel(clarabel.DefaultSolver(P, q, A, b, cones, settings()))
     if map_status(result.status) != "optimal":
         return float("-inf")
     return float(result.x[m])

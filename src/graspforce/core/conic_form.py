@@ -541,6 +541,33 @@ _CLARABEL_STATUS = {
 }
 
 
+@dataclass
+class _Panicked:
+    """What :func:`solve_clarabel` returns when Clarabel's Rust code panicked: no iterate, a
+    status ("Panicked") that maps to numerical_error, the panic's text in ``message``."""
+
+    message: str
+    status: str = "Panicked"
+    x: list = field(default_factory=list)
+    z: list = field(default_factory=list)
+    s: list = field(default_factory=list)
+    iterations: int = 0
+    obj_val: float = float("nan")
+    solve_time: float = 0.0
+
+
+def solve_clarabel(solver: Any) -> Any:
+    """``solver.solve()``, with a panic of Clarabel's Rust code (pyo3's PanicException, a
+    BaseException: measured on an LMI retry just past a capacity, "Eigval error" in the PSD
+    cone's step length) turned into a numerical_error result instead of a traceback."""
+    try:
+        return solver.solve()
+    except (KeyboardInterrupt, SystemExit, GeneratorExit):
+        raise
+    except BaseException as e:  # pyo3 raises a Rust panic as a BaseException
+        return _Panicked(message=f"{type(e).__name__}: {e}")
+
+
 def status_name(status: Any) -> str:
     """Clarabel's SolverStatus as its bare name ("Solved", "PrimalInfeasible", ...)."""
     return str(status).split(".")[-1]

@@ -74,6 +74,7 @@ from ._kkt import (
 from ._multipliers import THRESHOLDS, recover
 from .checks import check_vector
 from .status import SOLUTION_STATUSES, Status
+from .tolerances import RAY_ROUNDING
 
 if TYPE_CHECKING:  # only for annotations: solution.py must not import problem.py
     from .problem import ForceProblem
@@ -306,7 +307,8 @@ class Certificate:
             cone_viol = float(np.max(dual_cone_violation(p, z), initial=0.0))
         else:
             cone_viol = float(np.abs(z - cone_duals).max(initial=0.0))
-        viol = max(cone_viol, mult.negative_part(p))
+        size = max(np.abs(mult.y).max(initial=0.0), np.abs(z).max(initial=0.0))
+        viol = max(cone_viol, mult.negative_part(p), RAY_ROUNDING * size)
         dual_rel = relative(viol, bound / s) if bound > 0 and s > 0 else float("inf")
         empty = np.zeros(0, dtype=np.intp)
         nan = float("nan")

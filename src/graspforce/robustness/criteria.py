@@ -58,6 +58,7 @@ from ..core.conic_form import (
     map_status,
     normal_selector,
     settings,
+    solve_clarabel,
     status_name,
     torque_rows,
 )
@@ -257,7 +258,7 @@ class GripCriterion:
             )
         else:
             self._solver.update(A=data, b=self._b)
-        result = self._solver.solve()
+        result = solve_clarabel(self._solver)
         st, status = status_name(result.status), map_status(result.status)
         if status == "optimal":
             return float(result.x[-1]), st
@@ -269,7 +270,7 @@ class GripCriterion:
         """The last solve's full lambda (m,) (zeros at left-out contacts), for checks."""
         if self._solver is None:
             return None
-        x = np.array(self._solver.solve().x)  # cheap re-solve of the current data
+        x = np.array(solve_clarabel(self._solver).x)  # cheap re-solve of the current data
         lam = np.zeros(self.model.problem.n_vars)
         lam[self.cols] = x[:-1]
         return lam

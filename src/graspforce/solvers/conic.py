@@ -33,6 +33,7 @@ from ..core.conic_form import (
     load_scale,
     map_status,
     settings,
+    solve_clarabel,
     status_name,
 )
 from ..core.problem import ForceProblem
@@ -111,9 +112,11 @@ class ClarabelMethod(MethodSolver):
         """One Clarabel solve of the load g (right-hand side b = rhs / sigma) and its answer:
         forces moved onto the equilibrium plane, with their certificate or ray."""
         solver.update(b=b)
-        result = solver.solve()
+        result = solve_clarabel(solver)
         status = map_status(result.status)
         info: dict[str, Any] = {"solver_status": status_name(result.status)}
+        if getattr(result, "message", None):  # Clarabel panicked (conic_form.solve_clarabel)
+            info["panic"] = result.message
         lam = cert = None
         n_dual = 6 + self.form.n_limit_rows
         duals = np.array(result.z[:n_dual])

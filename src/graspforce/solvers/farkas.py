@@ -45,7 +45,14 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
-from ..core.conic_form import ConicForm, friction_cones, load_scale, map_status, settings
+from ..core.conic_form import (
+    ConicForm,
+    friction_cones,
+    load_scale,
+    map_status,
+    settings,
+    solve_clarabel,
+)
 from ..core.problem import ForceProblem
 from ..core.solution import Certificate
 
@@ -94,7 +101,7 @@ class RayLP:
         b[self._normal] = -margin
         P = sparse.csc_matrix((self.n, self.n))
         solver = clarabel.DefaultSolver(P, c, self._A, b, self._cones, settings())
-        result = solver.solve()
+        result = solve_clarabel(solver)
         x = self._S * np.array(result.x)
         # w >= 0 holds for Clarabel's slack, not always to the last bit for x itself: a
         # negative w of 1e-12 would void the ray, a clipped one moves z by as little
@@ -160,7 +167,7 @@ class FarkasRay:
         for kind in self.objectives:
             solver = self._solver(kind)
             solver.update(b=form.rhs(g, sigma, self.problem.n_vars))
-            result = solver.solve()
+            result = solve_clarabel(solver)
             verdict = _VERDICT.get(map_status(result.status), "undecided")
             if verdict == "infeasible":
                 duals = np.array(result.z[: 6 + form.n_limit_rows])
