@@ -307,15 +307,18 @@ class Certificate:
             cone_viol = float(np.max(dual_cone_violation(p, z), initial=0.0))
         else:
             cone_viol = float(np.abs(z - cone_duals).max(initial=0.0))
-        size = max(np.abs(mult.y).max(initial=0.0), np.abs(z).max(initial=0.0))
-        viol = max(cone_viol, mult.negative_part(p), RAY_ROUNDING * size)
+        viol = max(cone_viol, mult.negative_part(p))
         dual_rel = relative(viol, bound / s) if bound > 0 and s > 0 else float("inf")
+        # a margin within rounding of zero proves nothing, whatever the cone check says
+        size = max(np.abs(mult.y).max(initial=0.0), np.abs(z).max(initial=0.0))
+        above_rounding = s > 0 and bound / s > RAY_ROUNDING * size
         empty = np.zeros(0, dtype=np.intp)
         nan = float("nan")
         k = p.n_joints
         return cls(
             mult.y, mult.nu_lower[:k], mult.nu_upper[:k], empty, empty, empty, nan, dual_rel,
-            nan, bool(bound > 0 and dual_rel <= tol["dual"]), infeasibility_ray=mult.y.copy(),
+            nan, bool(bound > 0 and above_rounding and dual_rel <= tol["dual"]),
+            infeasibility_ray=mult.y.copy(),
             normal_lower_multipliers=mult.nu_min, normal_upper_multipliers=mult.nu_max,
             cone_multipliers=z, scale=s, **_actuation_parts(p.limit_rows, mult, empty),
         )  # fmt: skip

@@ -7,8 +7,8 @@ scale), never absolute, so answers scale from micronewtons to meganewtons.
 #: a singular value counts when it exceeds RANK_RTOL times the largest (rank of G, of [A C])
 RANK_RTOL = 1e-9
 
-#: rounding the dual cone check cannot resolve: a ray's cone violation counts as at least
-#: RAY_ROUNDING x its size |(y, z)|_inf, so a ray whose margin b / s is within a few hundred
-#: roundings of zero (a solver's "almost infeasible" answer) proves nothing and is not
-#: accepted (64 machine epsilons: the cone norms and z = G^T y + ... each round a few times)
+#: a Farkas ray whose margin b / s is at most RAY_ROUNDING x its size |(y, z)|_inf is within
+#: rounding of zero and proves nothing, whatever its cone check says (64 machine epsilons:
+#: z = G^T y + ... and the cone norms each round a few times); just past a capacity a ray's
+#: margin is ~1e-10 of its size, far above it
 RAY_ROUNDING = 64 * 2.220446049250313e-16

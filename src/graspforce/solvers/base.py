@@ -130,9 +130,10 @@ class MethodSolver:
             return sol
         info["undecided_status"] = sol.status
         info["certificate"] = "Farkas ray of the conic form's alternative"
-        info["reason"] = (
-            f"{self.name} stopped at {sol.status}; a Farkas ray proves the load infeasible"
-        )
+        said = sol.status
+        if said == "infeasible":  # an answer whose own ray did not settle it
+            said = f"an unsettled 'infeasible' ({info.get('solver_status', 'no ray that holds')})"
+        info["reason"] = f"{self.name} stopped at {said}; a Farkas ray proves the load infeasible"
         lam = np.full(self.problem.n_vars, np.nan)
         return self.finish(sol.wrench, lam, "infeasible", sol.iterations, info,
                            time.perf_counter() - start, cert)  # fmt: skip

@@ -131,6 +131,14 @@ class ClarabelMethod(MethodSolver):
             cert = Certificate.from_ray(self.problem, g, **self.form.multipliers(duals, 1.0))
         return lam, status, int(result.iterations), info, cert
 
+    def _undecided(self, sol: Solution) -> bool:
+        """Also Clarabel's "almost infeasible" answer: just past a capacity its ray's margin
+        can be within a few digits of rounding (measured b / s = 2e-13, seed 79468 of
+        tests/solvers/test_numerical_edges.py), so the Farkas ray LP is asked; its ray
+        replaces Clarabel's when it holds (base._settle keeps Clarabel's otherwise)."""
+        almost = str(sol.info.get("solver_status", "")).startswith("Almost")
+        return (sol.status == "infeasible" and almost) or super()._undecided(sol)
+
     def _decided(self, g: np.ndarray, raw: RawResult) -> bool:
         """A certified optimum (certificate holds, exact-constraint check passes) or an
         infeasible answer whose ray holds: no retry can improve on it."""
