@@ -180,7 +180,7 @@ def test_a_suboptimal_answer_is_not_reported_optimal():
         name = "sloppy"
 
         def _solve(self, g):
-            lam, status, it, info, _ = super()._solve(g)
+            lam, status, it, info = super()._solve(g)[:4]
             p = self.problem
             lam = 0.99 * lam + 0.01 * lam0_of(1, 6, "hard")  # feasible, 1 % towards lambda_0
             return lam, status, it, info, Certificate.from_primal(p, g, lam)

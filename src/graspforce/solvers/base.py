@@ -34,9 +34,13 @@ from .farkas import FarkasRay
 __all__ = ["MethodSolver", "RawResult", "actuation_methods", "refuse_actuation"]
 
 #: (lam or None, status, iterations, info) or the same with a Certificate (or None) appended
+#: (lambda, status, iterations, info[, certificate[, checked]]): ``checked`` True when the
+#: method already ran the exact-constraint check on this lambda and it passed (finish then
+#: does not run it twice: the check is a third of a small socp solve)
 RawResult = (
     tuple[np.ndarray | None, str, int, dict[str, Any]]
     | tuple[np.ndarray | None, str, int, dict[str, Any], Certificate | None]
+    | tuple[np.ndarray | None, str, int, dict[str, Any], Certificate | None, bool]
 )
 
 
@@ -60,8 +64,9 @@ class MethodSolver:
     """Base class of the registered methods.
 
     Subclasses set ``name``, build their constant data in ``__init__`` and implement
-    ``_solve(g) -> (lam or None, status, iterations, info[, certificate])`` for a load g in
-    range(G).  A method that returns a certificate has "optimal" answers only when it holds.
+    ``_solve(g) -> (lam or None, status, iterations, info[, certificate[, checked]])`` (the
+    :data:`RawResult`) for a load g in range(G).  A method that returns a certificate has
+    "optimal" answers only when it holds.
     """
 
     name: ClassVar[str] = ""
@@ -90,6 +95,7 @@ class MethodSolver:
         g = p.check_wrench(wrench)
         start = time.perf_counter()
         cert: Certificate | None = None
+        checked = False
         if p.outside_range(g):
             lam, status, iterations = None, "infeasible", 0
             info: dict[str, Any] = {
@@ -101,8 +107,9 @@ class MethodSolver:
             raw = self._solve(g)
             lam, status, iterations, info = raw[:4]
             cert = raw[4] if len(raw) > 4 else None
+            checked = bool(raw[5]) if len(raw) > 5 else False
         elapsed = time.perf_counter() - start
-        sol = self.finish(g, lam, status, iterations, info, elapsed, cert)
+        sol = self.finish(g, lam, status, iterations, info, elapsed, cert, checked=checked)
         if self.farkas_fallback and self._undecided(sol) and "farkas" not in info:
             sol = self._settle(sol, start)
         return sol
@@ -147,9 +154,12 @@ class MethodSolver:
         info: dict[str, Any],
         elapsed: float,
         certificate: Certificate | None = None,
+        *,
+        checked: bool = False,
     ) -> Solution:
-        """Build the Solution; check an 'optimal' answer against the exact constraints and,
-        when the method gave one, its certificate (primal, dual residuals and gap)."""
+        """Build the Solution; check an 'optimal' answer against the exact constraints (unless
+        ``checked``: the method did, and it passed) and, when the method gave one, its
+        certificate (primal, dual residuals and gap)."""
         p = self.problem
         if lam is None or status != "optimal":
             lam = np.full(p.n_vars, np.nan) if lam is None else lam
@@ -167,7 +177,7 @@ class MethodSolver:
             certificate=certificate,
             objective_kind="quadratic" if self.quadratic else "sum",
         )
-        if sol.found and not sol.check():
+        if sol.found and not (checked or sol.check()):
             sol.status = Status.NUMERICAL_ERROR
             info["reason"] = (
                 "solver reported optimal but the answer fails the exact-constraint check"

@@ -98,14 +98,14 @@ class ClarabelMethod(MethodSolver):
         b = self.form.rhs(g, sigma, self._n_friction)
         first = self._attempt(self._solver, g, sigma, b)
         if self._decided(g, first):
-            return first
+            return (*first, True)  # a decided optimum passed the exact-constraint check
         iterations = first[2]
         for i, retry in enumerate(RETRY_SETTINGS):  # conic_form.RETRY_SETTINGS: why
             raw = self._attempt(self._retry_solver(i), g, sigma, b)
             iterations += raw[2]
             if self._decided(g, raw):
                 raw[3].update(retry=retry, first_status=first[3]["solver_status"])
-                return raw[0], raw[1], iterations, raw[3], raw[4]
+                return raw[0], raw[1], iterations, raw[3], raw[4], True
         return first[0], first[1], iterations, first[3], first[4]
 
     def _attempt(self, solver: Any, g: np.ndarray, sigma: float, b: np.ndarray) -> RawResult:
