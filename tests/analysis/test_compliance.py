@@ -52,16 +52,22 @@ def test_pinch_controllable_squeeze():
     assert np.allclose(p.G @ c.P, 0.0, atol=1e-9)  # internal forces only
 
 
+def _three_contacts(rng, angles, tilt) -> gf.Grasp:
+    """Three hard contacts on a 30 mm sphere at the given azimuths [rad], each tilted out of
+    the plane by tilt x a normal draw, normals inward, mu 0.8."""
+    cs = []
+    for a in angles:
+        u = np.array([np.cos(a), np.sin(a), tilt * rng.normal()])
+        u /= np.linalg.norm(u)
+        cs.append(gf.Contact(0.03 * u, -u, 0.8))
+    return gf.Grasp(cs)
+
+
 def test_fewer_joints_control_fewer_internal_forces():
     """Three hard contacts: null(G) is 3-dimensional; one joint per finger pushing along the
     normal controls a 3-dim subspace only if independent; two joints control at most 2."""
     rng = np.random.default_rng(0)
-    cs = []
-    for a in (0.0, 2.1, 4.2):
-        u = np.array([np.cos(a), np.sin(a), 0.1 * rng.normal()])
-        u /= np.linalg.norm(u)
-        cs.append(gf.Contact(0.03 * u, -u, 0.8))
-    grasp = gf.Grasp(cs)
+    grasp = _three_contacts(rng, (0.0, 2.1, 4.2), 0.1)
     J = rng.normal(scale=0.03, size=(9, 2))
     p = gf.ForceProblem(grasp, jacobian=J)
     E = controllable_internal_forces(p, 1000.0, 2.0)
@@ -122,12 +128,7 @@ def test_rigid_couplings_are_the_limit_of_a_stiff_coupling_spring():
     kappa C C^T as kappa grows: the same contact and grasp stiffness and the same
     controllable internal forces, to 1e-6 at kappa = 1e9 x K_q."""
     rng = np.random.default_rng(3)
-    cs = []
-    for a in (0.0, 2.0, 4.1):
-        u = np.array([np.cos(a), np.sin(a), 0.2 * rng.normal()])
-        u /= np.linalg.norm(u)
-        cs.append(gf.Contact(0.03 * u, -u, 0.8))
-    grasp = gf.Grasp(cs)
+    grasp = _three_contacts(rng, (0.0, 2.0, 4.1), 0.2)
     k = 6
     J = rng.normal(scale=0.03, size=(9, k))
     A = rng.normal(size=(k, 3))
