@@ -24,20 +24,16 @@ def assert_ray(p: gf.ForceProblem, g: np.ndarray, cert: gf.Certificate) -> None:
     for nu in (nu_u, nu_l, nu_f, nu_x):
         assert np.all(nu >= 0)
     z = p.G.T @ y
-    b = float(y @ g)
+    b = ray_margin(p, g, y, nu_u, nu_l, nu_f, nu_x)
     if p.jacobian is not None:
         up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
         assert np.all(nu_u[~up] == 0) and np.all(nu_l[~lo] == 0)
         z = z + p.jacobian @ (nu_u - nu_l)
-        b += -nu_u[up] @ p.torque_upper[up] + nu_l[lo] @ p.torque_lower[lo]
     if nu_f.size:
         z[p.normal_index] -= nu_f
-        b += nu_f @ p.min_normal
     if nu_x.size and p.max_normal is not None:
-        fin = np.isfinite(p.max_normal)
-        assert np.all(nu_x[~fin] == 0)
+        assert np.all(nu_x[~np.isfinite(p.max_normal)] == 0)
         z[p.normal_index] += nu_x
-        b -= nu_x[fin] @ p.max_normal[fin]
     worst = 0.0
     for i in range(p.n_contacts):
         zi = z[p.offsets[i] : p.offsets[i + 1]]
@@ -49,3 +45,18 @@ def assert_ray(p: gf.ForceProblem, g: np.ndarray, cert: gf.Certificate) -> None:
     s = max(np.abs(g).max(), np.max(p.min_normal, initial=0.0))
     assert b > 0, b
     assert worst <= 1e-6 * b / s, (worst, b, s)
+
+
+def ray_margin(p: gf.ForceProblem, g: np.ndarray, y, nu_u, nu_l, nu_f, nu_x) -> float:
+    """b = y^T g - nu_U^T tau_U + nu_L^T tau_L + nu_f^T f_min - nu_x^T f_max of a ray (finite
+    limits only): > 0 with z in the dual cones proves g infeasible."""
+    b = float(y @ g)
+    if p.jacobian is not None:
+        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
+        b += -nu_u[up] @ p.torque_upper[up] + nu_l[lo] @ p.torque_lower[lo]
+    if nu_f.size:
+        b += nu_f @ p.min_normal
+    if nu_x.size and p.max_normal is not None:
+        fin = np.isfinite(p.max_normal)
+        b -= nu_x[fin] @ p.max_normal[fin]
+    return b

@@ -78,6 +78,18 @@ def _assert_close(a, b, scale, rtol):
     assert np.abs(np.asarray(a) - np.asarray(b)).max(initial=0.0) <= rtol * scale
 
 
+def _assert_multipliers_match(sol, d) -> float:
+    """A found, holding certificate whose y and nu equal cvxpy's duals ``d`` to 1e-4 of their
+    largest entry; returns that entry."""
+    c = sol.certificate
+    assert sol.found and c.holds
+    big = max(np.abs(d.y).max(), np.abs(d.nu_upper).max(), np.abs(d.nu_lower).max())
+    _assert_close(c.equilibrium_multipliers, d.y, big, 1e-4)
+    _assert_close(c.torque_upper_multipliers, d.nu_upper, big, 1e-4)
+    _assert_close(c.torque_lower_multipliers, d.nu_lower, big, 1e-4)
+    return big
+
+
 @pytest.mark.cvxpy
 @pytest.mark.parametrize("method", ["socp", "lmi"])
 @pytest.mark.parametrize(("seed", "model"), [(1, "hard"), (2, "soft"), (4, "hard")])
@@ -87,11 +99,7 @@ def test_quadratic_multipliers_match_cvxpy(method, seed, model):
     sol = gf.solve(rg.problem, rg.wrench, method=method)
     d = cvxpy_duals(rg.problem, rg.wrench)
     c = sol.certificate
-    assert sol.found and c.holds
-    big = max(np.abs(d.y).max(), np.abs(d.nu_upper).max(), np.abs(d.nu_lower).max())
-    _assert_close(c.equilibrium_multipliers, d.y, big, 1e-4)
-    _assert_close(c.torque_upper_multipliers, d.nu_upper, big, 1e-4)
-    _assert_close(c.torque_lower_multipliers, d.nu_lower, big, 1e-4)
+    big = _assert_multipliers_match(sol, d)
     assert c.binding_torques.size > 0  # the limits bind, with positive multipliers
     nu = c.torque_upper_multipliers + c.torque_lower_multipliers
     assert np.all(nu[c.binding_torques] >= 0) and nu.max() > 1e-3 * big
@@ -102,12 +110,7 @@ def test_sum_multipliers_match_cvxpy():
     rg = random_grasp(2, 6, "hard", binding=True)
     sol = gf.solve(rg.problem, rg.wrench, method="socp_sum")
     d = cvxpy_duals(rg.problem, rg.wrench, objective="sum")
-    c = sol.certificate
-    assert sol.found and c.holds
-    big = max(np.abs(d.y).max(), np.abs(d.nu_upper).max(), np.abs(d.nu_lower).max())
-    _assert_close(c.equilibrium_multipliers, d.y, big, 1e-4)
-    _assert_close(c.torque_upper_multipliers, d.nu_upper, big, 1e-4)
-    _assert_close(c.torque_lower_multipliers, d.nu_lower, big, 1e-4)
+    _assert_multipliers_match(sol, d)
 
 
 @pytest.mark.cvxpy

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import graspforce as gf
-from _farkas_check import assert_ray
+from _farkas_check import assert_ray, ray_margin
 from _random_grasps import inside_force, random_contacts, random_grasp
 from graspforce.solvers.farkas import FarkasRay
 
@@ -367,16 +367,9 @@ def test_a_ray_whose_margin_is_within_rounding_of_zero_proves_nothing():
 
 
 def _ray_margin(p, g, cert) -> float:
-    """b = y^T g - (the limits' constant) of the ray in ``cert`` at load g."""
-    y = cert.infeasibility_ray
-    b = float(y @ g)
-    if p.max_normal is not None and cert.normal_upper_multipliers.size:
-        fin = np.isfinite(p.max_normal)
-        b -= cert.normal_upper_multipliers[fin] @ p.max_normal[fin]
-    if cert.normal_lower_multipliers.size:
-        b += cert.normal_lower_multipliers @ p.min_normal
-    if p.jacobian is not None:
-        up, lo = np.isfinite(p.torque_upper), np.isfinite(p.torque_lower)
-        b += -cert.torque_upper_multipliers[up] @ p.torque_upper[up]
-        b += cert.torque_lower_multipliers[lo] @ p.torque_lower[lo]
-    return b
+    """b of the ray in ``cert`` at load g (tests/_farkas_check.py)."""
+    return ray_margin(
+        p, g, cert.infeasibility_ray, cert.torque_upper_multipliers,
+        cert.torque_lower_multipliers, cert.normal_lower_multipliers,
+        cert.normal_upper_multipliers,
+    )  # fmt: skip
