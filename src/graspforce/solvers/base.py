@@ -33,7 +33,6 @@ from .farkas import FarkasRay
 
 __all__ = ["MethodSolver", "RawResult", "actuation_methods", "refuse_actuation"]
 
-#: (lam or None, status, iterations, info) or the same with a Certificate (or None) appended
 #: (lambda, status, iterations, info[, certificate[, checked]]): ``checked`` True when the
 #: method already ran the exact-constraint check on this lambda and it passed (finish then
 #: does not run it twice: the check is a third of a small socp solve)
