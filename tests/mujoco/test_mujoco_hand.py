@@ -290,3 +290,33 @@ def test_urdf_hand_with_an_added_object_is_verified(tmp_path):
     sol = gf.solve(sc.problem, sc.weight)
     assert gf.verify(sc, sol, hold_factor=False, mode="torques", duration=0.2).held
     assert not gf.verify(sc, sol, squeeze=0.5, hold_factor=False, mode="torques", duration=0.2).held
+
+
+@pytest.mark.mujoco
+@pytest.mark.parametrize("kind", ["box", "cylinder"])
+def test_an_added_object_is_kept_exactly_in_the_rebuilt_model(tmp_path, kind):
+    """MjSpec.to_xml writes six significant digits; the text the pads check rebuilds from
+    must keep the object's pose, size and mass as given (a pose from a simulation)."""
+    import mujoco
+    from scipy.spatial.transform import Rotation
+
+    path = tmp_path / "pinch.urdf"
+    path.write_text(URDF_PINCH)
+    hand = load_hand(str(path))
+    R = Rotation.from_rotvec([1e-3 / 3, 0.0, 0.0]).as_matrix()  # about x: the x faces stay
+    at = dict(position=[0, 1e-4 / 3, 1e-4 / 7], rotation=R)
+    if kind == "box":
+        shape = gf.objects.Box([0.04, 0.04 / 3, 0.04 / 7], 0.2 / 3, **at)
+        size = shape.half
+    else:  # axis along z: the pads touch its side
+        shape = gf.objects.Cylinder(0.02, 0.04 / 3, 0.2 / 3, **at)
+        size = [0.02, 0.02 / 3]
+    sc = grasp_at(hand, [0.02, 0.02], "box", object=shape, mu=0.5)
+    m = mujoco.MjModel.from_xml_string(sc.hand.xml)
+    b = m.body("box").id
+    np.testing.assert_array_equal(m.body_pos[b], shape.position)
+    geom_size = m.geom_size[m.body_geomadr[b]][: len(size)]
+    np.testing.assert_allclose(geom_size, size, rtol=0, atol=1e-18)
+    assert m.body_mass[b] == pytest.approx(0.2 / 3, rel=1e-15)
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    np.testing.assert_allclose(m.body_quat[b], [w, x, y, z], rtol=0, atol=1e-15)

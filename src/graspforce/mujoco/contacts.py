@@ -394,7 +394,26 @@ def _with_object(hand: MujocoHand, shape, name: str, mu, torsion, model) -> Mujo
         m = spec.compile()
     except ValueError as e:
         raise InputError(f"cannot add the object to the model: {e}") from e
-    return load_hand(m, xml=spec.to_xml())
+    return load_hand(m, xml=_exact_object(spec.to_xml(), name, body, g))
+
+
+def _exact_object(xml: str, name: str, body, g) -> str:
+    """``xml`` with the added object's numbers written exactly: MjSpec.to_xml keeps six
+    significant digits (a pose from a simulation would move by up to 1e-7 m in the text the
+    pads check rebuilds from); the rest of the model is written as MuJoCo wrote it."""
+    import xml.etree.ElementTree as ET
+
+    from .builder import num
+
+    root = ET.fromstring(xml)
+    el = next(b for b in root.iter("body") if b.get("name") == name)
+    el.set("pos", num(body.pos))
+    el.set("quat", num(body.quat))
+    geom_el = el.find("geom")
+    n_size = 3 if g.type == mujoco().mjtGeom.mjGEOM_BOX else 2  # a cylinder: radius, half length
+    geom_el.set("size", num(np.asarray(g.size)[:n_size]))
+    geom_el.set("mass", num(g.mass))
+    return ET.tostring(root, encoding="unicode")
 
 
 def _contact(item, model, mu, torsion, k):
