@@ -10,14 +10,15 @@ import graspforce as gf
 from _paths import BENCHMARKS
 
 
-def _load():
-    spec = importlib.util.spec_from_file_location("tripod_fit", BENCHMARKS / "tripod_fit.py")
+def _load(name: str):
+    """The benchmark script benchmarks/<name>.py as a module."""
+    spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
-F = _load()
+F = _load("tripod_fit")
 #: the committed best points of docs/fidelity.md (single load: index and middle angles from
 #: the thumb's [deg], the total load's elevation and azimuth [rad])
 HAND_BEST = (81.018, 170.804, 0.12, 0.285)  # --fit all --hand
@@ -111,3 +112,34 @@ def test_lp4_vertex_has_an_o_at_zero_or_every_contact_on_a_face():
             kinds.add("B")
             assert np.abs(slack).max() < 1e-7 * scale
     assert kinds == {"A", "B"}  # the sample meets both types
+
+
+B = _load("tripod_bound")
+#: docs/fidelity.md's type-B point where LP-4's six cells are met (``tripod_bound.py``:
+#: as (index - thumb, middle - thumb [deg], polar angle, azimuth [rad]) of
+#: (o_1, o_2, F_z) under the reference's active set {middle}, LP-4 o-signs (+, -, -))
+LP4_MET = (270.3795, 129.8113, 0.7453, -0.7776)
+
+
+def test_type_b_closed_forms_match_the_solvers():
+    """The reference of eq. 12 from its KKT system per active set of cones, and LP-4's
+    type-B vertex from mu n_i = tau_i + s_i o_i with its multipliers' signs, against
+    ``method="socp"`` and HiGHS at the loads of a seeded sample."""
+    e_ref, e_lp, n_all, n_b = B.check(12, seed=4)
+    assert n_b >= 2 and n_all > n_b  # both LP-4 types met
+    assert e_ref < 1e-4
+    assert e_lp < 1e-9
+
+
+def test_lp4_six_cells_are_met_at_a_type_b_load():
+    """No bound from LP-4's cells alone: at this type-B load the six LP-4 cells are within
+    a factor 1.2 of the paper's (the library's solvers), while LP-10/20 miss by far more."""
+    v, lam = B.solver_cells(LP4_MET)
+    f = 2 ** np.abs(np.log2(v / F.PAPER))
+    lp4 = np.array([j == 0 for _, _, j in F.KEYS])
+    assert f[lp4].max() < 1.2
+    assert f[~lp4].max() > 2.0
+    scale = np.abs(lam).max()
+    assert np.abs(lam[:, 2]).min() > 1e-3 * scale  # type B: no o at zero ...
+    face = F.MU * lam[:, 0] - np.abs(lam[:, 1]) - np.abs(lam[:, 2])
+    assert np.abs(face).max() < 1e-7 * scale  # ... and every contact on a face
