@@ -127,6 +127,31 @@ def block_times() -> str:
     return _pipe(head, rows)
 
 
+def block_speed_inline() -> str:
+    """The speed sentence of docs/paper.md: our mean-time ranges and the speed-up over Table 3."""
+    from graspforce.report.paper import TABLE3
+
+    ours = _t3_means()
+
+    def span(v: str) -> str:
+        xs = [x for (w, _, _), x in ours.items() if w == v]
+        return f"{_ms(min(xs))[:-3]}–{_ms(max(xs))}"
+
+    speedup = [TABLE3[(v, m)][g][0] / x for (v, m, g), x in ours.items() if (v, m) in TABLE3]
+    cells = {(m, g) for (_, m, g) in ours}
+    fastest = all(ours[("socp", *c)] < min(ours[("nonlinear", *c)], ours[("lmi", *c)])
+                  for c in cells)  # fmt: skip
+    where = "everywhere" if fastest else "in most cells"
+    return (
+        f"every method here is {min(speedup):.0f}–{float(f'{max(speedup):.2g}'):.0f}× faster "
+        f"than the paper's MATLAB, and the exact `socp` is the fastest quadratic method {where} "
+        f"({span('socp')} mean, each answer certified); the nonlinear method, the paper's "
+        f"recommendation, is {span('nonlinear')} (an interior-point NLP in the null-space "
+        f"coordinates), and the LMI method, the paper's slowest, {span('lmi')} (a conic "
+        f"interior-point method instead of fmincon)"
+    )
+
+
 def _pipe(head: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
@@ -277,6 +302,7 @@ def _calc(name: str):
 BLOCKS = {
     "run-inline": block_run_inline,
     "times": block_times,
+    "speed-inline": block_speed_inline,
     "tip-lp": block_tip_lp,
     "tip-lp-inline": block_tip_lp_inline,
     "tip-targets": block_tip_targets,
