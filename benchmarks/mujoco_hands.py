@@ -12,8 +12,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import graspforce as gf
-from _shadow import gymnasium_assets, shadow_on_block
-from graspforce.mujoco import grasp_at, load_hand
+from _shadow import gymnasium_assets, shadow_on_block, shadow_scenario
+from graspforce.mujoco import load_hand
 
 
 def _timed(f):
@@ -25,10 +25,7 @@ def _timed(f):
 def shadow(assets: Path):
     path, m, d = shadow_on_block(assets)  # closed by the hand's own servos
     hand, t_load = _timed(lambda: load_hand(path))
-    obj = m.body("object").id
-    adr = m.jnt_qposadr[m.body_jntadr[obj]]
-    q, pose = d.qpos[hand.qpos_adr], d.qpos[adr : adr + 7]
-    sc, t_contacts = _timed(lambda: grasp_at(hand, q, "object", object_pose=pose))
+    sc, t_contacts = _timed(lambda: shadow_scenario(hand, m, d))
     sol, t_solve = _timed(lambda: gf.solve(sc.problem, sc.weight))
     _, t_ctrl = _timed(lambda: sc.controls(sol))
     res, t_verify = _timed(lambda: gf.verify(sc, sol, hold_factor=False))

@@ -36,7 +36,7 @@ from graspforce.mujoco.builder import (
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parents[1] / "tests"))  # the Shadow scene the tests use
 
-from _shadow import gymnasium_assets, shadow_on_block  # noqa: E402
+from _shadow import gymnasium_assets, shadow_on_block, shadow_scenario  # noqa: E402
 
 
 def _tendon_finger(palm, side: str, x: float, a: int) -> None:
@@ -128,10 +128,8 @@ def report(sc, sol, res) -> None:
 def shadow(out: Path, assets: Path) -> None:
     """Shadow's fingers closed on the block by its own servos (palm up), as the tests do."""
     path, m, d = shadow_on_block(assets)
-    hand = load_hand(path)
-    obj = m.body("object").id
-    adr = m.jnt_qposadr[m.body_jntadr[obj]]
-    sc = grasp_at(hand, d.qpos[hand.qpos_adr], "object", object_pose=d.qpos[adr : adr + 7])
+    sc = shadow_scenario(load_hand(path), m, d)
+    obj = sc.object_body
     sol = gf.solve(sc.problem, sc.weight)
     res = gf.verify(sc, sol, hold_factor=False)
     report(sc, sol, res)
@@ -160,8 +158,9 @@ def adroit(out: Path, assets: Path) -> None:
            elevation=-25)  # fmt: skip
 
 
-def tendon_gripper(out: Path) -> None:
-    """The underactuated gripper closed on its box by its tendons in MuJoCo, then planned."""
+def settled_tendon_gripper():
+    """The gripper closed on its box by 12 N per tendon in MuJoCo (the box held in place for
+    300 steps, then let go for 1000): (hand, posture, box pose)."""
     xml = tendon_gripper_xml()
     m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)
@@ -174,9 +173,12 @@ def tendon_gripper(out: Path) -> None:
     for _ in range(1000):
         mujoco.mj_step(m, d)
     hand = load_hand(m, xml=xml)
-    obj = m.body("box").id
-    adr = m.jnt_qposadr[m.body_jntadr[obj]]
-    q, pose = d.qpos[hand.qpos_adr].copy(), d.qpos[adr : adr + 7].copy()
+    return hand, d.qpos[hand.qpos_adr].copy(), d.qpos[box : box + 7].copy()
+
+
+def tendon_gripper(out: Path) -> None:
+    """The underactuated gripper closed on its box by its tendons in MuJoCo, then planned."""
+    hand, q, pose = settled_tendon_gripper()
     print("settled posture", np.round(q, 5), "box x [um]", round(pose[0] * 1e6, 1))
     for tol in (0.0, 1e-6, 1e-5, 1e-4, 1e-3):  # the page's tolerance table
         settled = grasp_at(hand, q, "box", object_pose=pose, mechanism_tolerance=tol)

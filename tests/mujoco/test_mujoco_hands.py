@@ -10,7 +10,7 @@ import pytest
 
 import graspforce as gf
 from _mj_models import joint_chain_xml, tendon_finger_xml
-from _shadow import gymnasium_assets, shadow_on_block
+from _shadow import gymnasium_assets, shadow_on_block, shadow_scenario
 from graspforce.errors import InputError
 from graspforce.mujoco import grasp_at, load_hand
 from graspforce.mujoco.actuators import read_actuation
@@ -81,19 +81,7 @@ def _docs_gripper():
     spec = importlib.util.spec_from_file_location("_figs", ROOT / "docs/hands/make_figures.py")
     figs = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(figs)
-    xml = figs.tendon_gripper_xml()
-    m = mujoco.MjModel.from_xml_string(xml)
-    d = mujoco.MjData(m)
-    d.ctrl[:] = 12.0
-    box = m.jnt_qposadr[m.body_jntadr[m.body("box").id]]
-    start = d.qpos[box : box + 7].copy()
-    for _ in range(300):  # closed on the box held in place, then let go
-        mujoco.mj_step(m, d)
-        d.qpos[box : box + 7], d.qvel[:] = start, 0.0
-    for _ in range(1000):
-        mujoco.mj_step(m, d)
-    hand = load_hand(m, xml=xml)
-    return hand, d.qpos[hand.qpos_adr].copy(), d.qpos[box : box + 7].copy()
+    return figs.settled_tendon_gripper()
 
 
 def test_underactuated_gripper_at_the_posture_mujoco_settled_to():
@@ -138,12 +126,7 @@ def shadow_closed():
 
 def _shadow_scene(shadow_closed, gravity):
     path, m, d = shadow_closed
-    hand = load_hand(path)
-    obj = m.body("object").id
-    adr = m.jnt_qposadr[m.body_jntadr[obj]]
-    sc = grasp_at(hand, d.qpos[hand.qpos_adr], "object", object_pose=d.qpos[adr : adr + 7],
-                  gravity=gravity)  # fmt: skip
-    return sc, m, d
+    return shadow_scenario(load_hand(path), m, d, gravity), m, d
 
 
 def test_shadow_contacts_are_mujocos(shadow_closed):
