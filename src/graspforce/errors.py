@@ -11,6 +11,7 @@ __all__ = [
     "GraspForceError",
     "InputError",
     "MissingExtraError",
+    "NoContactError",
     "SolverError",
     "UnknownMethodError",
 ]
@@ -26,6 +27,10 @@ class InputError(GraspForceError, ValueError):
 
 class DimensionError(InputError):
     """An array has the wrong shape or length."""
+
+
+class NoContactError(InputError):
+    """The hand does not touch the object at the posture given, so there is no grasp."""
 
 
 class UnknownMethodError(InputError, KeyError):

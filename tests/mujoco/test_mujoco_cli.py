@@ -97,3 +97,19 @@ def test_friction_safety_plans_inside_the_cone(tmp_path, capsys):
     np.testing.assert_allclose(ctrl, [n / 2, n], rtol=1e-6)
     assert main(["verify", scene, "--object", "box", "--friction-safety", "0.5"]) == 2
     assert "friction_safety (eta) must be" in capsys.readouterr().err
+
+
+def test_a_posture_off_the_object_says_which_options_place_the_hand(tmp_path, capsys):
+    """The pads 5 mm off the cube: the error names the posture's source and the command
+    line's own options (not grasp_at's keywords); --distance takes the pads as contacts."""
+    scene, off = _scene(tmp_path), ["--posture", "0.015,0.015"]
+    assert main(["controls", scene, "--object", "box", *off]) == 2
+    err = capsys.readouterr().err
+    assert "does not touch 'box' at the --posture given" in err
+    assert "--keyframe NAME" in err and "--distance METRES" in err and "contacts=" not in err
+    assert main(["verify", scene, "--object", "box", *off, "--no-hold-factor"]) == 2
+    assert "does not touch 'box'" in capsys.readouterr().err
+    assert main(["controls", scene, "--object", "box", *off, "--distance", "0.01"]) == 0
+    assert "2 contacts" in capsys.readouterr().out
+    assert main(["controls", scene, "--object", "box", *off, "--distance", "nan"]) == 2
+    assert "--distance must be a finite gap >= 0 [m], got nan" in capsys.readouterr().err

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..solvers import methods, solve
-from .verify_cmd import _scene, add_friction_safety, with_friction_safety
+from .verify_cmd import _scene, add_friction_safety, add_scene_args, with_friction_safety
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -27,10 +27,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "(data.ctrl) of the hand's actuators that produce the optimal contact forces.",
     )
     p.add_argument("grasp", metavar="MODEL", help="an MJCF/URDF scene (.xml/.urdf)")
-    p.add_argument("--object", help="the object's body name")
-    p.add_argument("--keyframe", help="keyframe holding the posture (default: the first)")
-    p.add_argument("--posture", metavar="Q1,Q2,...", help="hand joint values [rad or m]")
-    p.add_argument("--gravity", metavar="X,Y,Z", help="gravity [m/s^2] (default: the scene's)")
+    add_scene_args(p)
     add_friction_safety(p)
     p.add_argument("--method", default="socp", help=f"one of: {', '.join(methods())}")
     p.add_argument("--json", action="store_true", help="print the controls as JSON")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, NoContactError
 from ..solvers import methods, solve
 from .common import resolve_target, solving, status
 
@@ -43,21 +43,35 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="own: an MJCF scene's own model driven by its actuators (default for scenes); "
         "torques: the hand driven by tau = J^T lambda; pads: force pads",
     )
-    p.add_argument("--gravity", metavar="X,Y,Z", help="gravity of an MJCF scene [m/s^2]")
+    add_scene_args(p, "of an MJCF scene ")
     add_friction_safety(p)
-    p.add_argument("--object", help="object body of an MJCF scene")
-    p.add_argument("--keyframe", help="keyframe of an MJCF scene holding the posture")
-    p.add_argument(
-        "--posture",
-        metavar="Q1,Q2,...",
-        help="hand joint values of an MJCF scene [rad or m], model joint order (default: the "
-        "keyframe's, else qpos0)",
-    )
     p.add_argument("--pads", action="store_true", help="force pads even for a hand grasp")
     p.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     p.add_argument("--no-hold-factor", action="store_true", help="skip the hold-factor search")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     return p
+
+
+def add_scene_args(p: argparse.ArgumentParser, of: str = "") -> None:
+    """The options that place an MJCF/URDF hand on its object (verify, controls)."""
+    p.add_argument("--object", help=f"object body {of}(its subtree is the object)")
+    p.add_argument(
+        "--keyframe", help=f"keyframe {of}holding the posture (default: the first, if any)"
+    )
+    p.add_argument(
+        "--posture",
+        metavar="Q1,Q2,...",
+        help=f"hand joint values {of}[rad or m], model joint order (default: the "
+        "keyframe's, else qpos0)",
+    )
+    p.add_argument("--gravity", metavar="X,Y,Z", help=f"gravity {of}[m/s^2] (default: the scene's)")
+    p.add_argument(
+        "--distance",
+        type=float,
+        metavar="METRES",
+        help="also take hand-object geom pairs at most this far apart as contacts (for mesh "
+        "fingers MuJoCo's collision misses)",
+    )
 
 
 def _scene(args):
@@ -69,6 +83,8 @@ def _scene(args):
 
     if not args.object:
         raise InputError("an MJCF/URDF scene needs --object BODY (the object's body name)")
+    if args.distance is not None and not (np.isfinite(args.distance) and args.distance >= 0):
+        raise InputError(f"--distance must be a finite gap >= 0 [m], got {args.distance}")
     hand = load_hand(args.grasp)
     m = hand.model
     key = args.keyframe if args.keyframe is not None else (0 if m.nkey else None)
@@ -85,7 +101,34 @@ def _scene(args):
     gravity = (
         None if getattr(args, "gravity", None) is None else _posture(args.gravity, "--gravity")
     )
-    return grasp_at(hand, q, args.object, keyframe=key, gravity=gravity, name=Path(args.grasp).name)
+    try:
+        return grasp_at(
+            hand,
+            q,
+            args.object,
+            keyframe=key,
+            gravity=gravity,
+            distance=args.distance,
+            name=Path(args.grasp).name,
+        )
+    except NoContactError:
+        raise InputError(_no_contact(args, key, m)) from None
+
+
+def _no_contact(args, key, m) -> str:
+    """The no-contact error in the command line's words: where the posture came from and
+    which options set it."""
+    if args.posture is not None:
+        where = "the --posture given"
+    elif key is not None:
+        where = f"keyframe {key!r}"
+    else:
+        where = "the model's qpos0 (it has no keyframe)" if not m.nkey else "qpos0"
+    return (
+        f"the hand does not touch {args.object!r} at {where}: give --keyframe NAME or "
+        "--posture Q1,Q2,... with the fingers on the object, or --distance METRES for mesh "
+        "fingers the collision misses"
+    )
 
 
 def add_friction_safety(p: argparse.ArgumentParser) -> None:

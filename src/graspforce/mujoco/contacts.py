@@ -33,7 +33,7 @@ from graspforce.core.contact import Contact
 from graspforce.core.contact_model import ContactModel
 from graspforce.core.grasp import Grasp
 from graspforce.core.problem import ForceProblem
-from graspforce.errors import DimensionError, InputError
+from graspforce.errors import DimensionError, InputError, NoContactError
 
 from ._require import mujoco
 from .actuators import HandActuation, read_actuation
@@ -559,7 +559,7 @@ def grasp_at(
             if more:
                 source = "collision + distance"
         if not items:
-            raise InputError(
+            raise NoContactError(
                 f"no contact between the hand and {object_body!r} at this posture; move the "
                 "fingers onto it, give contacts=, or a distance= fallback for meshes"
             )
