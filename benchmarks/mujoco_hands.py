@@ -23,9 +23,9 @@ def _timed(f):
 
 
 def shadow(assets: Path):
-    path, m, d = shadow_on_block(assets)  # closed by the hand's own servos
+    path, _, d = shadow_on_block(assets)  # closed by the hand's own servos
     hand, t_load = _timed(lambda: load_hand(path))
-    sc, t_contacts = _timed(lambda: shadow_scenario(hand, m, d))
+    sc, t_contacts = _timed(lambda: shadow_scenario(hand, d))
     sol, t_solve = _timed(lambda: gf.solve(sc.problem, sc.weight))
     _, t_ctrl = _timed(lambda: sc.controls(sol))
     res, t_verify = _timed(lambda: gf.verify(sc, sol, hold_factor=False))

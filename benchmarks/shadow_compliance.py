@@ -78,7 +78,7 @@ class Scene:
         self.Kq = self.M.T @ np.diag(self.kp) @ self.M + np.diag(springs) + 1e-6 * np.eye(len(dof))
 
     def scenario(self, gravity):
-        return shadow_scenario(self.hand, self.m, self.d, gravity)
+        return shadow_scenario(self.hand, self.d, gravity)
 
     def forces(self, m, d) -> np.ndarray:
         """MuJoCo's contact forces on the block, per planned contact in its frame, stacked."""

@@ -39,11 +39,9 @@ def shadow_on_block(assets: Path, steps: int = 1000):
     return path, m, d
 
 
-def shadow_scenario(hand, m, d, gravity=None):
-    """``grasp_at`` on the block at ``shadow_on_block``'s settled state (``gravity``: as
+def shadow_scenario(hand, d, gravity=None):
+    """``grasp_at`` on the block at ``shadow_on_block``'s settled state ``d`` (``gravity``: as
     ``grasp_at``'s, None for the scene's)."""
     from graspforce.mujoco import grasp_at
 
-    adr = m.jnt_qposadr[m.body_jntadr[m.body("object").id]]  # the block's free joint
-    q, pose = d.qpos[hand.qpos_adr], d.qpos[adr : adr + 7]
-    return grasp_at(hand, q, "object", object_pose=pose, gravity=gravity)
+    return grasp_at(hand, None, "object", qpos=d.qpos, gravity=gravity)

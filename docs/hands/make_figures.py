@@ -127,8 +127,8 @@ def report(sc, sol, res) -> None:
 
 def shadow(out: Path, assets: Path) -> None:
     """Shadow's fingers closed on the block by its own servos (palm up), as the tests do."""
-    path, m, d = shadow_on_block(assets)
-    sc = shadow_scenario(load_hand(path), m, d)
+    path, _, d = shadow_on_block(assets)
+    sc = shadow_scenario(load_hand(path), d)
     obj = sc.object_body
     sol = gf.solve(sc.problem, sc.weight)
     res = gf.verify(sc, sol, hold_factor=False)

@@ -312,6 +312,8 @@ def test_an_added_object_is_kept_exactly_in_the_rebuilt_model(tmp_path, kind):
         shape = gf.objects.Cylinder(0.02, 0.04 / 3, 0.2 / 3, **at)
         size = [0.02, 0.02 / 3]
     sc = grasp_at(hand, [0.02, 0.02], "box", object=shape, mu=0.5)
+    with pytest.raises(InputError, match="without the object= body it adds"):
+        grasp_at(hand, None, "box", object=shape, qpos=np.zeros(hand.model.nq))
     m = mujoco.MjModel.from_xml_string(sc.hand.xml)
     b = m.body("box").id
     np.testing.assert_array_equal(m.body_pos[b], shape.position)
@@ -320,3 +322,37 @@ def test_an_added_object_is_kept_exactly_in_the_rebuilt_model(tmp_path, kind):
     assert m.body_mass[b] == pytest.approx(0.2 / 3, rel=1e-15)
     x, y, z, w = Rotation.from_matrix(R).as_quat()
     np.testing.assert_allclose(m.body_quat[b], [w, x, y, z], rtol=0, atol=1e-15)
+
+
+@pytest.mark.mujoco
+def test_grasp_at_takes_a_simulated_state_whole(tmp_path):
+    """qpos=data.qpos after a simulation: the pads' joints and the cube's pose come from it,
+    the same scenario as q and object_pose given apart; bad states are refused by name."""
+    import mujoco
+
+    from _mj_models import pinch_xml
+
+    path = tmp_path / "pinch.xml"
+    path.write_text(pinch_xml(mass=0.05, noslip=True, grasp_key=True))
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.ctrl[:] = [0.3, 0.6]  # squeeze and step: a state from a simulation
+    for _ in range(200):
+        mujoco.mj_step(m, d)
+    state = d.qpos.copy()
+    state[4] -= 2e-4  # the cube 0.2 mm lower than the keyframe's: still between the pads
+    hand = load_hand(str(path))
+    whole = grasp_at(hand, None, "box", qpos=state)
+    apart = grasp_at(hand, state[hand.qpos_adr], "box", object_pose=state[2:9])
+    np.testing.assert_array_equal(whole.q, apart.q)
+    G = whole.problem.grasp.grasp_matrix()  # object_pose's quaternion is renormalised: 1 ulp
+    np.testing.assert_allclose(G, apart.problem.grasp.grasp_matrix(), rtol=1e-14, atol=1e-17)
+    at_key = grasp_at(hand, state[hand.qpos_adr], "box", keyframe="grasp")
+    assert np.abs(G - at_key.problem.grasp.grasp_matrix()).max() > 1e-4  # the moment arms
+    with pytest.raises(DimensionError, match="nq = 9 entries"):
+        grasp_at(hand, None, "box", qpos=state[:8])
+    with pytest.raises(InputError, match="qpos must be finite"):
+        grasp_at(hand, None, "box", qpos=np.full(9, np.nan))
+    with pytest.raises(InputError, match="not both"):
+        grasp_at(hand, None, "box", qpos=state, keyframe="grasp")

@@ -126,7 +126,7 @@ def shadow_closed():
 
 def _shadow_scene(shadow_closed, gravity):
     path, m, d = shadow_closed
-    return shadow_scenario(load_hand(path), m, d, gravity), m, d
+    return shadow_scenario(load_hand(path), d, gravity), m, d
 
 
 def test_shadow_contacts_are_mujocos(shadow_closed):

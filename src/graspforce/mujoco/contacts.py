@@ -156,9 +156,13 @@ def _free_joint(m, body: int):
     return None
 
 
-def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0):
+def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0, state=None):
     m = hand.model
-    if keyframe is None:
+    if state is not None:
+        if keyframe is not None:
+            raise InputError("give qpos= or keyframe=, not both: each is a whole state")
+        qpos = _full_state(m, state)
+    elif keyframe is None:
         qpos = m.qpos0.copy()
     else:
         mj = mujoco()
@@ -184,6 +188,21 @@ def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0):
         )
     qpos[hand.qpos_adr] = q
     return qpos, q
+
+
+def _full_state(m, state) -> np.ndarray:
+    """``state`` checked as a copy of the model's whole ``qpos`` (nq numbers, finite)."""
+    try:
+        qpos = np.array(state, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"qpos must be the model's {m.nq} qpos numbers (data.qpos)") from e
+    if qpos.shape != (m.nq,):
+        raise DimensionError(
+            f"qpos must have the model's nq = {m.nq} entries (data.qpos), got {qpos.size}"
+        )
+    if not np.all(np.isfinite(qpos)):
+        raise InputError("qpos must be finite")
+    return qpos
 
 
 def _set_object_pose(m, qpos, obj: int, object_pose):
@@ -468,6 +487,7 @@ def grasp_at(
     object=None,
     object_pose=None,
     keyframe=None,
+    qpos=None,
     model: str | None = None,
     mu: float | None = None,
     torsion: float | None = None,
@@ -496,6 +516,9 @@ def grasp_at(
             hand-object contacts of MuJoCo's collision detection at the posture.
         object_pose: optional ``(x, y, z, qw, qx, qy, qz)`` for the object's free joint.
         keyframe: optional keyframe name or index to start from instead of ``qpos0``.
+        qpos: optional (nq,) whole state to start from instead, e.g. ``data.qpos`` after a
+            simulation: the hand's joints (unless ``q`` is given), the object's pose (unless
+            ``object_pose`` is) and every other joint (an arm, other bodies) from it.
         model: ``"hard"`` or ``"soft"`` for every contact (default: from condim).
         mu, torsion: override μ and μ_t [m] for every contact.
         tolerance: optional gap [m]: object geoms' margins raised to it for the detection
@@ -526,6 +549,11 @@ def grasp_at(
     if model not in (None, "hard", "soft"):
         raise InputError(f"model must be 'hard', 'soft' or None, got {model!r}")
     if object is not None:
+        if qpos is not None:
+            raise InputError(
+                "qpos= is a state of the model as loaded, without the object= body it adds: "
+                "give q (and the object's pose in object=) instead"
+            )
         q = hand.check_q(q)
         hand = _with_object(hand, object, object_body, mu, torsion, model)
     for label, val in (("tolerance", tolerance), ("distance", distance)):
@@ -546,7 +574,7 @@ def grasp_at(
             f"object {object_body!r} has no mass: give its geoms a density or its body an "
             "inertial with mass > 0"
         )
-    qpos, q = _start_qpos(hand, q, keyframe, float(limit_tolerance))
+    qpos, q = _start_qpos(hand, q, keyframe, float(limit_tolerance), state=qpos)
     _set_object_pose(m, qpos, obj, object_pose)
     d = hand.data(q, qpos0=qpos)
     info: list = []
