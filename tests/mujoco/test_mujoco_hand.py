@@ -350,9 +350,9 @@ def test_grasp_at_takes_a_simulated_state_whole(tmp_path):
     np.testing.assert_allclose(G, apart.problem.grasp.grasp_matrix(), rtol=1e-14, atol=1e-17)
     at_key = grasp_at(hand, state[hand.qpos_adr], "box", keyframe="grasp")
     assert np.abs(G - at_key.problem.grasp.grasp_matrix()).max() > 1e-4  # the moment arms
-    with pytest.raises(DimensionError, match="nq = 9 entries"):
+    with pytest.raises(DimensionError, match=r"data\.qpos\) must have length 9, got length 8"):
         grasp_at(hand, None, "box", qpos=state[:8])
-    with pytest.raises(InputError, match="qpos must be finite"):
+    with pytest.raises(InputError, match="must contain only finite numbers"):
         grasp_at(hand, None, "box", qpos=np.full(9, np.nan))
     with pytest.raises(InputError, match="not both"):
         grasp_at(hand, None, "box", qpos=state, keyframe="grasp")

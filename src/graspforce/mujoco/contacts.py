@@ -29,6 +29,7 @@ from functools import cached_property
 
 import numpy as np
 
+from graspforce.core.checks import check_vector
 from graspforce.core.contact import Contact
 from graspforce.core.contact_model import ContactModel
 from graspforce.core.grasp import Grasp
@@ -191,18 +192,8 @@ def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0, sta
 
 
 def _full_state(m, state) -> np.ndarray:
-    """``state`` checked as a copy of the model's whole ``qpos`` (nq numbers, finite)."""
-    try:
-        qpos = np.array(state, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as e:
-        raise InputError(f"qpos must be the model's {m.nq} qpos numbers (data.qpos)") from e
-    if qpos.shape != (m.nq,):
-        raise DimensionError(
-            f"qpos must have the model's nq = {m.nq} entries (data.qpos), got {qpos.size}"
-        )
-    if not np.all(np.isfinite(qpos)):
-        raise InputError("qpos must be finite")
-    return qpos
+    """``state`` checked as a copy of the model's whole ``qpos`` (nq finite numbers)."""
+    return check_vector("qpos (the model's whole state, data.qpos)", state, int(m.nq))
 
 
 def _set_object_pose(m, qpos, obj: int, object_pose):
