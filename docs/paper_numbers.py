@@ -184,7 +184,7 @@ def block_tip_lp() -> str:
         paper = " / ".join(f"{PAPER_DIFFS[8]['rows'][(1, q)][j]:g}" for j in (1, 2, 3))
         sweep = " / ".join(med[(1, q, v)] for v in lp)
         r = one[(one["contact"] == 1) & (one["component"] == q)].iloc[0]
-        single = " / ".join(_fmt(r[f"along t {v}"]) for v in lp)
+        single = " / ".join(_pct(r[f"along t {v}"]) for v in lp)
         rows.append([f"lambda_{q}", paper, sweep, single])
     return _pipe(["tip, contact 1", "paper 4 / 10 / 20 seg [%]", "ours, sweep median [%]",
                   "ours, one load along t [%]"], rows)  # fmt: skip
@@ -196,6 +196,15 @@ def _fmt(x: float) -> str:
     return fmt(float(x))
 
 
+def _pct(x: float) -> str:
+    """A ratio [%] computed here (not read from tables.json): rounding-level ones as
+    '< floor', whose digits would change with the numpy and solver builds."""
+    from graspforce.report.calculations import ROUNDING_PCT
+    from graspforce.report.tables import fmt
+
+    return fmt(float(x), floor=ROUNDING_PCT)
+
+
 def block_tip_lp_inline() -> str:
     med, one = _tip_medians(), _along_t().data
     r = one[(one["contact"] == 1) & (one["component"] == "n")].iloc[0]
@@ -204,7 +213,7 @@ def block_tip_lp_inline() -> str:
         "ours (median over the study's tip loads "
         + " / ".join(med[(1, "n", v)] for v in lp)
         + " %; at one load along t "
-        + " / ".join(_fmt(r[f"along t {v}"]) for v in lp)
+        + " / ".join(_pct(r[f"along t {v}"]) for v in lp)
         + " %, n % = o %, the paper's pattern)"
     )
 

@@ -52,3 +52,23 @@ def test_the_report_and_fidelity_share_the_calculations(numbers):
     fidelity = (ROOT / "docs/fidelity.md").read_text(encoding="utf-8")
     for name in CALCULATIONS:
         assert numbers.block(name) in report and numbers.block(name) in fidelity
+
+
+def test_rounding_level_ratios_print_as_below_the_floor():
+    """The along-t lambda_t ratios are zero in exact arithmetic; their last digits change with
+    the numpy and solver builds (numpy 1.26 / HiGHS 1.13 gave 9.05e-12 where today's give
+    9.23e-12), so the committed documents print them as '< 1e-9', and the rest unchanged."""
+    from graspforce.report.calculations import ROUNDING_PCT, table8_along_t
+    from graspforce.report.tables import fmt
+
+    assert fmt(9.23e-12, floor=ROUNDING_PCT) == "< 1e-9"
+    assert fmt(-1e-10, floor=ROUNDING_PCT) == "< 1e-9"
+    assert fmt(2e-9, floor=ROUNDING_PCT) == "2.00e-09"
+    assert fmt(float("nan"), floor=ROUNDING_PCT) == "—"
+    t = table8_along_t()
+    for row, rec in zip(t.rows, t.data.to_dict("records")):
+        for v in ("linear-4", "linear-10", "linear-20"):
+            ours = rec[f"along t {v}"]
+            cell = row[t.headers.index(f"{v} ours, one load along t")]
+            assert (cell == "< 1e-9") == (ours < ROUNDING_PCT), (row, v)
+            assert (rec["component"] == "t") == (ours < ROUNDING_PCT)  # only t is unchanged

@@ -41,6 +41,9 @@ __all__ = [
 #: Table 4 row balances (|(0, 0.485, -0.486)| = 0.687 N). The LP-vs-nonlinear ratios do not
 #: depend on it (the tip problem without weight is homogeneous in the load).
 ALONG_T_FORCE = 0.687
+#: [%] a per-component ratio below this is rounding (1e-11 relative: the methods agree exactly
+#: in exact arithmetic, and the printed digits would change with the numpy/solver build)
+ROUNDING_PCT = 1e-9
 _LP = ("linear-4", "linear-10", "linear-20")
 _MU_CYLINDER = 1.0  # the paper's cylinder friction coefficient
 
@@ -221,7 +224,7 @@ def table8_along_t(force: float = ALONG_T_FORCE, sweep: Table | None = None) -> 
             rec = {"contact": c, "component": q}
             for j, v in enumerate(_LP, start=1):
                 paper = PAPER_DIFFS[8]["rows"][(c, q)][j]
-                cells += [fmt(paper), fmt(ours[v])]
+                cells += [fmt(paper), fmt(ours[v], floor=ROUNDING_PCT)]
                 rec |= {f"paper {v}": paper, f"along t {v}": ours[v]}
                 if med:
                     m = float(med[(c, q)][f"{v} median ratio"])
@@ -238,7 +241,8 @@ def table8_along_t(force: float = ALONG_T_FORCE, sweep: Table | None = None) -> 
             f"One load: {force:g} N along the tip's t axis (paper layout, no weight); the LP "
             "difference is then a multiple of the squeeze along the tilted pad line, so n % "
             "= o % and contact 1 = contact 2, the paper's pattern. The ratios do not depend "
-            "on the magnitude.",
+            f"on the magnitude; below {ROUNDING_PCT:g} % they are rounding (λ_t is unchanged "
+            "in exact arithmetic).",
             "Sweep median: the median over the study's tip loads (our Table 8's per-component "
             "columns), a mix of loads, where n % and o % differ.",
         ],

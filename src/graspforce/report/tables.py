@@ -69,10 +69,14 @@ class Table:
     data: pd.DataFrame | None = None  # the numbers behind the cells, for tests and users
 
 
-def fmt(x: float, digits: int = 3) -> str:
-    """``x`` with ``digits`` significant digits; scientific when tiny or huge; '—' for NaN."""
+def fmt(x: float, digits: int = 3, floor: float | None = None) -> str:
+    """``x`` with ``digits`` significant digits; scientific when tiny or huge; '—' for NaN;
+    ``< floor`` when ``floor`` is given and |x| is below it (a difference at rounding level,
+    whose last digits depend on the BLAS and solver builds)."""
     if x is None or not np.isfinite(x):
         return "—"
+    if floor is not None and abs(x) < floor:
+        return f"< {np.format_float_scientific(floor, trim='-', exp_digits=1)}"
     if x == 0:
         return "0"
     a = abs(x)
