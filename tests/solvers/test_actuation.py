@@ -497,14 +497,62 @@ def test_an_underactuated_hand_controls_fewer_internal_forces():
     np.testing.assert_allclose(B @ (B.T @ basis["A=S"]), basis["A=S"], atol=1e-9)
 
 
-def test_gradients_and_robustness_refuse_an_actuation():
+def test_gradients_refuse_an_actuation():
     tg = tendon_gripper()
     with pytest.raises(InputError, match="gradients does not support an actuation"):
         gf.analysis.gradients(tg.problem, _load(0.5))
+
+
+def _robustness_factors(problem, wrench, **options):
+    from graspforce.robustness import robustness
+
+    res = robustness((problem, wrench), samples=64, sigma=0.002, seed=3, workers=1,
+                     criteria=("grip", "replan"), **options)  # fmt: skip
+    return res.samples.sort_values("sample").reset_index(drop=True)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_robustness_with_a_fully_actuated_twin_equals_the_torque_limits(seed):
+    """A = I with the torque limits as actuator bounds is the same problem: every draw's grip
+    and replan factors agree (the actuator rows are the torque rows, through limit_rows)."""
+    rg = random_grasp(seed, 4, "hard", binding=True)
+    a = _robustness_factors(rg.problem, rg.wrench)
+    b = _robustness_factors(_fully_actuated_twin(rg.problem), rg.wrench)
+    assert len(a) == len(b) == 64
+    for crit in ("grip", "replan"):
+        fa, fb = a[f"{crit}_factor"].to_numpy(), b[f"{crit}_factor"].to_numpy()
+        np.testing.assert_array_equal(np.isfinite(fa), np.isfinite(fb))
+        ok = np.isfinite(fa)
+        np.testing.assert_allclose(fb[ok], fa[ok], rtol=1e-6)
+    assert np.isfinite(a["grip_factor"]).sum() > 32  # most draws hold at some factor
+
+
+def test_robustness_of_an_underactuated_gripper_keeps_its_mechanism():
+    """The tendon gripper: the mechanism fixes the grip, so on the planned grasp the grip
+    factor is 1 (no smaller squeeze is possible); with the mechanism's equality rows left
+    out (joints unlimited), the same draws need no more squeeze than with them."""
+    from graspforce.robustness.criteria import GripCriterion
     from graspforce.robustness.perturb import GraspModel
 
-    with pytest.raises(InputError, match="robustness does not support an actuation"):
-        GraspModel("gripper", tg.problem, _load(0.5), None)
+    tg = tendon_gripper(u_max=30.0)
+    g = _load(0.5)
+    sol = gf.solve(tg.problem, g)
+    model = GraspModel.from_problem(tg.problem, g)
+    assert "actuation held at the planned posture" in model.notes
+    crit = GripCriterion(model, sol.normal_forces)
+    assert crit.rows_eq.size == 2  # one equality row per finger
+    G, J = tg.problem.grasp.grasp_matrix(), tg.problem.jacobian
+    mu, tors = np.full(2, 0.5), np.full(2, np.nan)
+    s, status = crit.factor(G, J, mu, tors, g)
+    assert status == "Solved" and s == pytest.approx(1.0, rel=1e-6)
+    free = GripCriterion(GraspModel.from_problem(tg.problem.with_options(actuation=None), g),
+                         sol.normal_forces)  # fmt: skip
+    res = _robustness_factors(tg.problem, g)
+    loose = _robustness_factors(tg.problem.with_options(actuation=None), g)
+    both = np.isfinite(res["grip_factor"]) & np.isfinite(loose["grip_factor"])
+    assert both.sum() > 10
+    assert np.all(loose["grip_factor"][both] <= res["grip_factor"][both] * (1 + 1e-6))
+    assert free.rows_eq.size == 0
 
 
 def test_manipulation_reports_actuator_use_and_names_the_actuation():

@@ -9,7 +9,11 @@ TRUE friction mu_i' (not divided by the safety factor eta), load g' (see settlin
     S_grip = min { s :  exists lambda,  G' lambda = -g',  lambda_i in K_i',
                         l_n,i <= s c_i,  tau_L <= J'^T lambda <= tau_U }
 
-with caps c_i = max(f_i*, f_floor).  The grasp holds at grip factor kappa iff S_grip <= kappa.
+with caps c_i = max(f_i*, f_floor) and, when the problem has an actuation model
+(:class:`graspforce.Actuation`), its rows on J'^T lambda as well (u_L <= u <= u_U, the
+mechanism's equalities: ``core.actuation.limit_rows`` of J'; the actuation itself is held at
+the planned posture, which the perturbation does not move).  The grasp holds at grip factor
+kappa iff S_grip <= kappa.
 A convex SOCP in (lambda, s) solved with Clarabel; its sparsity is the same for every sample,
 so one solver is built per grasp and only A's values and b are updated per sample.  The rows
 are conic_form's, built by its raw-array builders on each sample's G', J', mu'
@@ -49,6 +53,7 @@ import clarabel
 import numpy as np
 from scipy import sparse
 
+from ..core.actuation import limit_rows
 from ..core.checks import check_matrix, check_vector
 from ..core.conic_form import (
     equilibrium_rows,
@@ -150,36 +155,21 @@ class GripCriterion:
         ma = cols.size
         nx = ma + 1
         self.nx = nx
-        # torque rows: finite limits on joints some active contact moves
-        rows_up: list[int] = []
-        rows_lo: list[int] = []
-        jmask = None
-        if p.jacobian is not None and p.torque_lower is not None:
-            jpat = np.abs(p.jacobian[cols]) > 0
-            for arr in (model.jv, model.jw, model.jw_fixed):
-                if arr is not None:
-                    per = np.any(np.abs(arr[self.active]) > 0, axis=1)  # (na, k)
-                    sizes = p.sizes[self.active]
-                    jpat |= np.repeat(per, sizes, axis=0)
-            jmask = jpat  # (ma, k)
-            moved = np.any(jpat, axis=0)
-            rows_up = [j for j in np.nonzero(np.isfinite(p.torque_upper))[0] if moved[j]]
-            rows_lo = [j for j in np.nonzero(np.isfinite(p.torque_lower))[0] if moved[j]]
-        self.rows_up, self.rows_lo = np.array(rows_up, int), np.array(rows_lo, int)
+        # limit rows (core.actuation.LimitRows: torques, actuators, the mechanism's
+        # equalities): the torque rows of joints some active contact moves; every finite
+        # actuator and equality row (a combination of joints: its pattern is dense)
+        self.rows_eq, self.rows_up, self.rows_lo, jmask = self._limit_rows(model, self.active, cols)
+        n_eq, n_up, n_lo = self.rows_eq.size, self.rows_up.size, self.rows_lo.size
         na = self.active.size
-        n_eq, n_up, n_lo = 6, len(rows_up), len(rows_lo)
-        r_up, r_lo = n_eq, n_eq + n_up
+        r_eq, r_up, r_lo = 6, 6 + n_eq, 6 + n_eq + n_up
         r_cap = r_lo + n_lo
         r_soc = r_cap + na
         nrows = r_soc + ma
-        self._r = (r_up, r_lo, r_cap, r_soc)
+        self._r = (r_eq, r_up, r_lo, r_cap, r_soc)
         pat = np.zeros((nrows, nx), bool)
         pat[:6, :ma] = True
-        if jmask is not None:
-            if n_up:
-                pat[r_up:r_lo, :ma] = jmask[:, rows_up].T
-            if n_lo:
-                pat[r_lo:r_cap, :ma] = jmask[:, rows_lo].T
+        for r0, rows in ((r_eq, self.rows_eq), (r_up, self.rows_up), (r_lo, self.rows_lo)):
+            pat[r0 : r0 + rows.size, :ma] = jmask[:, rows].T
         # caps: l_n,i - c_i s <= 0
         local_off = np.concatenate([[0], np.cumsum(p.sizes[self.active])])
         self.local_off = local_off
@@ -198,7 +188,8 @@ class GripCriterion:
         A[r_cap:r_soc, ma] = -caps[self.active]
         self._A = A
         self._b = np.zeros(nrows)  # the caps' b is 0; the other blocks are set per sample
-        self._cones = linear_cones(n_up + n_lo + na) + friction_cones(p.sizes[self.active])
+        cones = linear_cones(n_eq + n_up + n_lo + na, n_eq)
+        self._cones = cones + friction_cones(p.sizes[self.active])
         q = np.zeros(nx)
         q[-1] = 1.0
         self._q = q
@@ -208,24 +199,50 @@ class GripCriterion:
         self._settings = settings(**opts)
         self._solver: Any = None
 
+    @staticmethod
+    def _limit_rows(model: GraspModel, active: np.ndarray, cols: np.ndarray):
+        """(exact equality rows, upper rows, lower rows: indices into the problem's stacked
+        limit rows; the (ma, n) pattern of the active lambda entries in them)."""
+        p = model.problem
+        lr = p.limit_rows
+        none = np.zeros(0, int)
+        if not lr.n_rows:
+            return none, none, none, np.zeros((cols.size, 0), bool)
+        jpat = np.abs(p.jacobian[cols]) > 0
+        for arr in (model.jv, model.jw, model.jw_fixed):
+            if arr is not None:
+                per = np.any(np.abs(arr[active]) > 0, axis=1)  # (na, k)
+                jpat |= np.repeat(per, p.sizes[active], axis=0)
+        mask = np.ones((cols.size, lr.n_rows), bool)  # actuator and equality rows: dense
+        mask[:, lr.joints] = jpat
+        kept = np.zeros(lr.n_rows, bool)
+        kept[lr.joints] = np.any(jpat, axis=0)  # a joint no active contact moves: no row
+        kept[lr.n_joints :] = True
+        exact = lr.is_equality & kept & ((lr.scale > 0) | (lr.upper != 0))
+        up = np.flatnonzero(kept & ~lr.is_equality & np.isfinite(lr.upper))
+        lo = np.flatnonzero(kept & ~lr.is_equality & np.isfinite(lr.lower))
+        return np.flatnonzero(exact), up, lo, mask
+
     def _fill(
         self, G: np.ndarray, J: np.ndarray | None, mu: np.ndarray, tors: np.ndarray, g: np.ndarray
     ) -> None:
         p = self.model.problem
         A, b = self._A, self._b
         ma = self.cols.size
-        r_up, r_lo, r_cap, r_soc = self._r
+        r_eq, r_up, r_lo, _, r_soc = self._r
         A[:6, :ma], b[:6] = equilibrium_rows(G[:, self.cols], g)
-        if J is not None and (self.rows_up.size or self.rows_lo.size):
-            Ja = J[self.cols]  # the active contacts' rows (the others push nothing)
-            if self.rows_up.size:
-                A[r_up:r_lo, :ma], b[r_up:r_lo], _ = torque_rows(
-                    Ja, p.torque_upper, 1.0, self.rows_up
-                )
-            if self.rows_lo.size:
-                A[r_lo:r_cap, :ma], b[r_lo:r_cap], _ = torque_rows(
-                    Ja, p.torque_lower, -1.0, self.rows_lo
-                )
+        if J is not None and (self.rows_eq.size or self.rows_up.size or self.rows_lo.size):
+            lr = limit_rows(J, p.torque_lower, p.torque_upper, p.actuation, p.n_vars)
+            R = lr.matrix[self.cols]  # the active contacts' rows (the others push nothing)
+            for r0, rows, bound, sign in (
+                (r_eq, self.rows_eq, lr.upper, 1.0),
+                (r_up, self.rows_up, lr.upper, 1.0),
+                (r_lo, self.rows_lo, lr.lower, -1.0),
+            ):
+                if rows.size:
+                    A[r0 : r0 + rows.size, :ma], b[r0 : r0 + rows.size], _ = torque_rows(
+                        R, bound, sign, rows
+                    )
         act = self.active  # the exact cones at the true friction: -D lambda + s in SOC
         D = cone_scaling([p.models[i] for i in act], mu[act], tors[act])
         A[r_soc + np.arange(ma), np.arange(ma)] = friction_rows(D).diagonal()
@@ -311,6 +328,7 @@ class ReplanCriterion:
             jacobian=J,
             torque_lower=p.torque_lower if J is not None else None,
             torque_upper=p.torque_upper if J is not None else None,
+            actuation=p.actuation if J is not None else None,
             min_normal=p.min_normal,
             friction_safety=p.friction_safety,
             torsion_weight=p.torsion_weight,

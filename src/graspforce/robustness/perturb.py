@@ -147,12 +147,9 @@ class GraspModel:
                 "(a problem made from a raw grasp matrix cannot be perturbed)"
             )
         if self.problem.actuation is not None:
-            # the perturbed problems are rebuilt from G, J and torque limits (the actuation
-            # would need its own perturbation model: moment arms, springs at the new posture)
-            raise InputError(
-                "robustness does not support an actuation model (gf.Actuation) yet; give the "
-                "problem torque limits instead (actuation=None)"
-            )
+            # the contacts move on the object, the hand's posture does not: the actuation
+            # (moment arms, servo bounds, springs, all functions of the posture) stays
+            self.notes.append("actuation held at the planned posture")
         self.wrench = self.problem.check_wrench(self.wrench)
 
     # picklable for worker processes: drop the problem's cached solvers
