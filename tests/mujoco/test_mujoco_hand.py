@@ -356,3 +356,20 @@ def test_grasp_at_takes_a_simulated_state_whole(tmp_path):
         grasp_at(hand, None, "box", qpos=np.full(9, np.nan))
     with pytest.raises(InputError, match="not both"):
         grasp_at(hand, None, "box", qpos=state, keyframe="grasp")
+
+
+@pytest.mark.mujoco
+def test_robustness_runs_on_a_mujoco_hand_through_its_actuation():
+    """A MuJoCo scenario carries its actuation: robustness keeps it at the planned posture and
+    holds the Jacobian fixed (no link per contact), and says both."""
+    from _paths import ROOT
+    from graspforce.robustness import robustness
+
+    sc = grasp_at(load_hand(str(ROOT / "examples/hands/hand16_box.xml")), None, "object",
+                  keyframe="grasp")  # fmt: skip
+    assert sc.problem.actuation is not None
+    res = robustness(sc, samples=64, sigma=0.002, seed=1, workers=1)
+    notes = res.cases["notes"].iloc[0]
+    assert "hand Jacobian held fixed (no link information)" in notes
+    assert "actuation held at the planned posture" in notes
+    assert len(res.samples) == 64 and res.samples["grip_status"].eq("Solved").mean() > 0.5

@@ -72,10 +72,12 @@ def model_from_scenario(sc: Any, name: str) -> GraspModel:
     problem, wrench = sc.problem, np.asarray(sc.weight, float)
     shape = getattr(sc, "object", None)
     model = GraspModel.from_problem(problem, wrench, name=name, shape=shape)
-    model.notes = [n for n in model.notes if "held fixed" not in n]
     points = getattr(sc, "contact_points", None)
     if shape is not None and points is not None and getattr(sc, "hand", None) is not None:
         model.hand_pose = HandPose(sc.hand, np.asarray(sc.q, float), tuple(points), shape)
+    if getattr(sc, "contact_links", None) is None:  # e.g. a MuJoCo scenario
+        return model  # from_problem's note stands: the Jacobian held fixed, no link information
+    model.notes = [n for n in model.notes if "held fixed" not in n]
     try:
         jv, jw = _link_jacobians(sc)
     except Exception as e:  # any layout we do not understand: fall back, say so
