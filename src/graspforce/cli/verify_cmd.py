@@ -112,18 +112,18 @@ def _scene(args):
             name=Path(args.grasp).name,
         )
     except NoContactError:
-        raise InputError(_no_contact(args, key, m)) from None
+        raise InputError(_no_contact(args, key)) from None
 
 
-def _no_contact(args, key, m) -> str:
+def _no_contact(args, key) -> str:
     """The no-contact error in the command line's words: where the posture came from and
-    which options set it."""
+    which options set it (no key only when the model has no keyframe: _scene's default)."""
     if args.posture is not None:
         where = "the --posture given"
     elif key is not None:
         where = f"keyframe {key!r}"
     else:
-        where = "the model's qpos0 (it has no keyframe)" if not m.nkey else "qpos0"
+        where = "the model's qpos0 (it has no keyframe)"
     return (
         f"the hand does not touch {args.object!r} at {where}: give --keyframe NAME or "
         "--posture Q1,Q2,... with the fingers on the object, or --distance METRES for mesh "

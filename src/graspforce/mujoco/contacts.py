@@ -162,7 +162,7 @@ def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0, sta
     if state is not None:
         if keyframe is not None:
             raise InputError("give qpos= or keyframe=, not both: each is a whole state")
-        qpos = _full_state(m, state)
+        qpos = check_vector("qpos (the model's whole state, data.qpos)", state, int(m.nq))
     elif keyframe is None:
         qpos = m.qpos0.copy()
     else:
@@ -189,11 +189,6 @@ def _start_qpos(hand: MujocoHand, q, keyframe, limit_tolerance: float = 0.0, sta
         )
     qpos[hand.qpos_adr] = q
     return qpos, q
-
-
-def _full_state(m, state) -> np.ndarray:
-    """``state`` checked as a copy of the model's whole ``qpos`` (nq finite numbers)."""
-    return check_vector("qpos (the model's whole state, data.qpos)", state, int(m.nq))
 
 
 def _set_object_pose(m, qpos, obj: int, object_pose):

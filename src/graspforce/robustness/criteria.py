@@ -232,8 +232,10 @@ class GripCriterion:
         r_eq, r_up, r_lo, _, r_soc = self._r
         A[:6, :ma], b[:6] = equilibrium_rows(G[:, self.cols], g)
         if J is not None and (self.rows_eq.size or self.rows_up.size or self.rows_lo.size):
-            lr = limit_rows(J, p.torque_lower, p.torque_upper, p.actuation, p.n_vars)
-            R = lr.matrix[self.cols]  # the active contacts' rows (the others push nothing)
+            # the active contacts' rows only (the others push nothing): R = [J|J_u|J_N] is
+            # row-wise in J, so the limit rows of J's active rows are R's active rows
+            lr = limit_rows(J[self.cols], p.torque_lower, p.torque_upper, p.actuation, ma)
+            R = lr.matrix
             for r0, rows, bound, sign in (
                 (r_eq, self.rows_eq, lr.upper, 1.0),
                 (r_up, self.rows_up, lr.upper, 1.0),
